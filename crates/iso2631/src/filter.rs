@@ -402,6 +402,39 @@ impl WeightingFilter {
         self.sections().iter().map(Biquad::sos_row).collect()
     }
 
+    /// The cascade in the form of the meter's fused lane path: the
+    /// sections (input gain in the first; the first `count` used) and their
+    /// number.
+    pub(crate) fn fused_sections(&self) -> ([crate::fused::Section; 4], usize) {
+        use crate::fused::Section;
+        let e = &self.engine;
+        let band = |a: [f64; 2], b1: f64| Biquad {
+            b0: 1.0,
+            b1,
+            b2: 1.0,
+            a1: a[0],
+            a2: a[1],
+        };
+        let mut sections = [Section::new(&band(e.hp, -2.0), e.gain); 4];
+        sections[1] = Section::new(&band(e.lp, 2.0), 1.0);
+        for (s, b) in sections[2..].iter_mut().zip(&e.rest) {
+            *s = Section::new(b, 1.0);
+        }
+        (sections, 2 + e.rest.len())
+    }
+
+    /// The running state (section, `[s0, s1]`) of the cascade of
+    /// [`WeightingFilter::fused_sections`].
+    pub(crate) fn state_mut(&mut self) -> &mut [[f64; 2]; 4] {
+        &mut self.engine.state
+    }
+
+    /// Samples after which a free response of the cascade has decayed by
+    /// 10⁻¹⁸ (`usize::MAX` for a pole on or outside the unit circle).
+    pub(crate) fn settle_samples(&self) -> usize {
+        self.engine.settle_samples()
+    }
+
     /// Clears the state (as before the first sample).
     pub fn reset(&mut self) {
         self.engine.state = [[0.0; 2]; 4];

@@ -57,6 +57,7 @@
 mod error;
 mod exposure;
 mod filter;
+mod fused;
 mod metrics;
 mod signal;
 mod spine;

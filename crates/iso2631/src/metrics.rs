@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::filter::WeightingFilter;
+use crate::fused::{self, LANES, Lanes};
 use crate::signal::{check_finite, check_sample_rate};
 use crate::weighting::Weighting;
 
@@ -85,6 +86,10 @@ pub struct Iso2631Meter {
     exp_gain: f64,
     // Work buffer for long slices (empty until one is pushed).
     work: Vec<f64>,
+    // Warm-up length of the fused lane path (usize::MAX: never taken).
+    warm_up: usize,
+    // Lane rings of the fused path (empty until it is taken).
+    lane_ring: Vec<[f64; LANES]>,
 }
 
 impl Iso2631Meter {
@@ -119,6 +124,15 @@ impl Iso2631Meter {
         let dt = 1.0 / fs_hz;
         // Exact update of (1/τ)∫ a² e^{(t−t0)/τ} dt for a² held over each step.
         let keep = (-dt / RUNNING_RMS_TAU_S).exp();
+        // Fused path: the filter settles, then keep^k falls below 1e-18 (and
+        // the ring of one window fills).
+        let exp_settle = ((1e-18f64).ln() / keep.ln()).ceil();
+        let warm_up = match &filter {
+            Some(f) if f.settle_samples() != usize::MAX && exp_settle < 1e12 => {
+                f.settle_samples() + (exp_settle as usize).max(window)
+            }
+            _ => usize::MAX,
+        };
         Iso2631Meter {
             filter,
             fs_hz,
@@ -135,7 +149,95 @@ impl Iso2631Meter {
             exp_keep: keep,
             exp_gain: 1.0 - keep,
             work: Vec::new(),
+            warm_up,
+            lane_ring: Vec::new(),
         }
+    }
+
+    /// The slice length from which [`Iso2631Meter::push_slice`] takes the
+    /// fused lane path (each stretch at least half the warm-up long).
+    pub(crate) fn fused_from(&self) -> usize {
+        let w = self.warm_up;
+        w.checked_mul(LANES / 2 + 1)
+            .map_or(usize::MAX, |v| v.max(4096) + LANES)
+    }
+
+    /// Weighting and every accumulation over `LANES` stretches of `samples`
+    /// side by side (see `fused`); the tail that does not fill the lanes
+    /// goes through the ordinary path. Needs a full window consumed already.
+    fn push_fused(&mut self, samples: &[f64]) {
+        let Some(filter) = self.filter.as_mut() else {
+            return;
+        };
+        let w = self.warm_up;
+        let m = (samples.len() - w) / LANES;
+        let used = w + LANES * m;
+        let (sections, count) = filter.fused_sections();
+        let coefs = fused::Coefs {
+            sections,
+            count,
+            keep: self.exp_keep,
+        };
+        let state = filter.state_mut();
+        let egain = self.exp_gain;
+        let mut st = Lanes::zero();
+        for (k, sec) in state.iter().enumerate() {
+            st.filt[k][0][0] = sec[0];
+            st.filt[k][1][0] = sec[1];
+        }
+        st.ms[0] = self.exp_ms / egain;
+        st.wsum[0] = self.window_sum;
+        st.peak[0] = self.peak;
+        st.max_w[0] = self.max_window_sum;
+        st.max_ms[0] = self.max_exp_ms / egain;
+        let len = self.ring.len();
+        let mut ring = std::mem::take(&mut self.lane_ring);
+        ring.clear();
+        ring.resize(len, [0.0; LANES]);
+        for (row, v) in ring.iter_mut().zip(&self.ring) {
+            row[0] = *v;
+        }
+        let (mut t, mut pos) = (0, self.pos);
+        let total = w + m;
+        while t < total {
+            let stop = if t < w { w } else { total };
+            let end = stop.min(t + (len - pos));
+            fused::advance(
+                &coefs,
+                &mut st,
+                samples,
+                m,
+                t,
+                &mut ring[pos..pos + end - t],
+            );
+            pos += end - t;
+            if pos == len {
+                pos = 0;
+                st.refresh_window(&ring);
+            }
+            if end == w {
+                st.end_warm_up();
+            }
+            t = end;
+        }
+        let last = LANES - 1;
+        for (k, sec) in state.iter_mut().enumerate() {
+            *sec = [st.filt[k][0][last], st.filt[k][1][last]];
+        }
+        for (v, row) in self.ring.iter_mut().zip(&ring) {
+            *v = row[last];
+        }
+        self.lane_ring = ring;
+        self.pos = pos;
+        self.exp_ms = egain * st.ms[last];
+        self.window_sum = st.wsum[last];
+        self.sum2 += st.s2.iter().sum::<f64>();
+        self.sum4 += st.s4.iter().sum::<f64>();
+        self.peak = st.peak.iter().fold(0.0, |a, &b| f64::max(a, b));
+        self.max_window_sum = st.max_w.iter().fold(0.0, |a, &b| f64::max(a, b));
+        self.max_exp_ms = egain * st.max_ms.iter().fold(0.0, |a, &b| f64::max(a, b));
+        self.n += used as u64;
+        self.push_slice(&samples[used..]);
     }
 
     /// Consumes samples (m/s²). Non-finite samples are the caller's to reject
@@ -147,6 +249,14 @@ impl Iso2631Meter {
     /// pieces of 2048 samples on the stack.
     pub fn push_slice(&mut self, samples: &[f64]) {
         const CHUNK: usize = 2048;
+        if samples.len() >= self.fused_from() {
+            // The fused path counts every window as full.
+            let head = (self.ring.len() as u64).saturating_sub(self.n) as usize;
+            if head > 0 {
+                self.push_slice(&samples[..head]);
+            }
+            return self.push_fused(&samples[head..]);
+        }
         let long = self
             .filter
             .as_ref()
