@@ -402,29 +402,33 @@ impl WeightingFilter {
         self.sections().iter().map(Biquad::sos_row).collect()
     }
 
-    /// The cascade in the form of the meter's fused lane path: the
-    /// sections (input gain in the first; the first `count` used) and their
-    /// number.
-    pub(crate) fn fused_sections(&self) -> ([crate::fused::Section; 4], usize) {
+    /// The cascade in the form of the meter's fused lane path, with the
+    /// exponential mean square's `keep`.
+    pub(crate) fn fused_coefs(&self, keep: f64) -> crate::fused::Coefs {
         use crate::fused::Section;
         let e = &self.engine;
-        let band = |a: [f64; 2], b1: f64| Biquad {
+        let hp = Biquad {
             b0: 1.0,
-            b1,
+            b1: -2.0,
             b2: 1.0,
-            a1: a[0],
-            a2: a[1],
+            a1: e.hp[0],
+            a2: e.hp[1],
         };
-        let mut sections = [Section::new(&band(e.hp, -2.0), e.gain); 4];
-        sections[1] = Section::new(&band(e.lp, 2.0), 1.0);
-        for (s, b) in sections[2..].iter_mut().zip(&e.rest) {
+        let mut sections = [Section::new(&hp, 1.0); 2];
+        for (s, b) in sections.iter_mut().zip(&e.rest) {
             *s = Section::new(b, 1.0);
         }
-        (sections, 2 + e.rest.len())
+        crate::fused::Coefs {
+            hp: Section::new(&hp, e.gain),
+            lp: e.lp,
+            sections,
+            rest: e.rest.len(),
+            keep,
+        }
     }
 
-    /// The running state (section, `[s0, s1]`) of the cascade of
-    /// [`WeightingFilter::fused_sections`].
+    /// The running state (section, `[s0, s1]`): high-pass, low-pass, then
+    /// the general sections.
     pub(crate) fn state_mut(&mut self) -> &mut [[f64; 2]; 4] {
         &mut self.engine.state
     }

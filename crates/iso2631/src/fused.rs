@@ -51,21 +51,56 @@ impl Section {
 }
 
 /// Coefficients of the weighting cascade and of the exponential mean square.
+///
+/// The high-pass (input gain in its numerator) and the general sections run
+/// in the form of [`Section`]; the low-pass, numerator `[1, 2, 1]`, runs in
+/// direct form II, `w = u − a1 w1 − a2 w2`, `y = (w + w2) + 2 w1`, which
+/// needs two multiply-adds instead of five (its internal signal is at most
+/// `1/(1 + a1 + a2)` times the input, and its output a sum of like-signed
+/// terms, so no precision is lost).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Coefs {
-    /// The sections (the first `count` used), the input gain in the first.
-    pub sections: [Section; 4],
-    /// Number of sections (2 to 4).
-    pub count: usize,
+    /// The high-pass, input gain included.
+    pub hp: Section,
+    /// The low-pass denominator `[a1, a2]`.
+    pub lp: [f64; 2],
+    /// The general sections after the band limits (the first `rest` used).
+    pub sections: [Section; 2],
+    /// Number of general sections (0 to 2).
+    pub rest: usize,
     /// Exponential mean square, kept divided by its input gain `1 − keep`:
     /// `ms ← keep·ms + y²`.
     pub keep: f64,
 }
 
+impl Coefs {
+    /// The low-pass TDF-II coefficients `c1 = 2 − a1`, `c2 = 1 − a2`,
+    /// `d = a1 − 2 a2` relating the states: `s0 = c1 w1 + c2 w2`,
+    /// `s1 = c2 w1 + d w2`.
+    fn lp_map(&self) -> [f64; 3] {
+        let [a1, a2] = self.lp;
+        [2.0 - a1, 1.0 - a2, a1 - 2.0 * a2]
+    }
+
+    /// Direct-form-II state `[w1, w2]` of the low-pass from its TDF-II state
+    /// `[s0, s1]` (the filter's state after the same samples).
+    pub(crate) fn lp_from_tdf2(&self, s: [f64; 2]) -> [f64; 2] {
+        let [c1, c2, d] = self.lp_map();
+        let det = c1 * d - c2 * c2;
+        [(d * s[0] - c2 * s[1]) / det, (c1 * s[1] - c2 * s[0]) / det]
+    }
+
+    /// TDF-II state `[s0, s1]` of the low-pass from its direct-form-II state.
+    pub(crate) fn lp_to_tdf2(&self, w: [f64; 2]) -> [f64; 2] {
+        let [c1, c2, d] = self.lp_map();
+        [c1 * w[0] + c2 * w[1], c2 * w[0] + d * w[1]]
+    }
+}
+
 /// The per-lane state and accumulators.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Lanes {
-    /// Filter state: section, `[s0, s1]`, lane.
+    /// Filter state: section, `[s0, s1]` (for the low-pass `[w1, w2]`), lane.
     pub filt: [[V; 2]; 4],
     /// Exponential mean square divided by `1 − keep`.
     pub ms: V,
@@ -75,7 +110,7 @@ pub(crate) struct Lanes {
     pub s2: V,
     /// Sum of fourth powers.
     pub s4: V,
-    /// Largest absolute value.
+    /// Largest square (`√(fl(y²)) = |y|` exactly in binary floating point).
     pub peak: V,
     /// Largest window sum.
     pub max_w: V,
@@ -111,7 +146,8 @@ impl Lanes {
     }
 
     /// Recomputes the window sums from the ring (so that rounding in the
-    /// running sums cannot drift), summing in ring order.
+    /// running sums cannot drift).
+    #[inline(always)]
     pub(crate) fn refresh_window(&mut self, ring: &[V]) {
         // Four partial sums (rows j mod 4) keep the adds independent.
         let mut s = [[0.0; LANES]; 4];
@@ -171,7 +207,9 @@ const _: () = assert!(LANES == 4, "the kernel reads four lanes");
 /// Steps `t0..t0 + ring.len()` of every lane: lane `l` reads `x[l·m + t]`;
 /// `ring` holds the rows of squares that these steps replace. Per block of
 /// steps, the cascade runs first (its eight states stay in registers), then
-/// the accumulations over the block's outputs.
+/// the accumulations over the block's outputs, two steps at a time so that
+/// each running sum and maximum advances once per pair (half the
+/// loop-carried latency).
 #[inline(always)]
 fn steps<A: Arith, const R: usize>(
     c: &Coefs,
@@ -184,11 +222,13 @@ fn steps<A: Arith, const R: usize>(
     let n = ring.len();
     let lane = |l: usize| &x[l * m + t0..l * m + t0 + n];
     let (x0, x1, x2, x3) = (lane(0), lane(1), lane(2), lane(3));
-    let keep = c.keep;
+    let (hp, [a1, a2]) = (c.hp, c.lp);
+    let (na1, na2) = (-a1, -a2);
     let sec: [Section; R] = std::array::from_fn(|k| c.sections[k]);
+    let (keep, keep2) = (c.keep, c.keep * c.keep);
     let mut s = st.filt;
     let (mut ms, mut wsum) = (st.ms, st.wsum);
-    let (mut s2, mut s4, mut peak) = (st.s2, st.s4, st.peak);
+    let (mut s2, mut s4, mut s4o, mut peak) = (st.s2, st.s4, [0.0; LANES], st.peak);
     let (mut max_w, mut max_ms) = (st.max_w, st.max_ms);
     let mut out = [[0.0; LANES]; BLOCK];
     for (b, rows) in ring.chunks_mut(BLOCK).enumerate() {
@@ -198,29 +238,64 @@ fn steps<A: Arith, const R: usize>(
             .zip(&x1[r.clone()])
             .zip(&x2[r.clone()])
             .zip(&x3[r]);
-        for (o, (((a, b), c), d)) in out.iter_mut().zip(xs) {
-            let mut v: V = [*a, *b, *c, *d];
+        for (o, (((p, q), u), v)) in out.iter_mut().zip(xs) {
+            let mut y: V = [*p, *q, *u, *v];
+            for l in 0..LANES {
+                // High-pass (gain included), state-space TDF-II.
+                let (u, s0, s1) = (y[l], s[0][0][l], s[0][1][l]);
+                let h = A::fma(hp.b0, u, s0);
+                s[0][0][l] = A::fma(hp.na1, s0, A::fma(hp.c1, u, s1));
+                s[0][1][l] = A::fma(hp.na2, s0, hp.c2 * u);
+                // Low-pass, direct form II.
+                let (w1, w2) = (s[1][0][l], s[1][1][l]);
+                let w = A::fma(na1, w1, A::fma(na2, w2, h));
+                y[l] = (w + w2) + (w1 + w1);
+                s[1][0][l] = w;
+                s[1][1][l] = w1;
+            }
             for (k, q) in sec.iter().enumerate() {
                 for l in 0..LANES {
-                    let (u, s0, s1) = (v[l], s[k][0][l], s[k][1][l]);
-                    v[l] = A::fma(q.b0, u, s0);
-                    s[k][0][l] = A::fma(q.na1, s0, A::fma(q.c1, u, s1));
-                    s[k][1][l] = A::fma(q.na2, s0, q.c2 * u);
+                    let (u, s0, s1) = (y[l], s[2 + k][0][l], s[2 + k][1][l]);
+                    y[l] = A::fma(q.b0, u, s0);
+                    s[2 + k][0][l] = A::fma(q.na1, s0, A::fma(q.c1, u, s1));
+                    s[2 + k][1][l] = A::fma(q.na2, s0, q.c2 * u);
                 }
             }
-            *o = v;
+            *o = y;
         }
-        for (v, row) in out.iter().zip(rows.iter_mut()) {
+        let len = rows.len();
+        let (pairs, last) = rows.split_at_mut(len - len % 2);
+        for (v, row) in out.chunks_exact(2).zip(pairs.chunks_exact_mut(2)) {
             for l in 0..LANES {
-                let y = v[l];
-                let y2 = y * y;
-                s2[l] += y2;
-                s4[l] = A::fma(y2, y2, s4[l]);
-                peak[l] = max(peak[l], y.abs());
-                wsum[l] += y2 - row[l];
-                row[l] = y2;
+                let (p, q) = (v[0][l], v[1][l]);
+                let (p2, q2) = (p * p, q * q);
+                s2[l] += p2 + q2;
+                s4[l] = A::fma(p2, p2, s4[l]);
+                s4o[l] = A::fma(q2, q2, s4o[l]);
+                peak[l] = max(peak[l], max(p2, q2));
+                let (d0, d1) = (p2 - row[0][l], q2 - row[1][l]);
+                row[0][l] = p2;
+                row[1][l] = q2;
+                let w1 = wsum[l] + d0;
+                wsum[l] += d0 + d1;
+                max_w[l] = max(max_w[l], max(w1, wsum[l]));
+                let m1 = A::fma(keep, ms[l], p2);
+                ms[l] = A::fma(keep2, ms[l], A::fma(keep, p2, q2));
+                max_ms[l] = max(max_ms[l], max(m1, ms[l]));
+            }
+        }
+        if let Some(row) = last.first_mut() {
+            let v = &out[len - 1];
+            for l in 0..LANES {
+                let p = v[l];
+                let p2 = p * p;
+                s2[l] += p2;
+                s4[l] = A::fma(p2, p2, s4[l]);
+                peak[l] = max(peak[l], p2);
+                wsum[l] += p2 - row[l];
+                row[l] = p2;
                 max_w[l] = max(max_w[l], wsum[l]);
-                ms[l] = A::fma(keep, ms[l], y2);
+                ms[l] = A::fma(keep, ms[l], p2);
                 max_ms[l] = max(max_ms[l], ms[l]);
             }
         }
@@ -229,18 +304,40 @@ fn steps<A: Arith, const R: usize>(
     st.ms = ms;
     st.wsum = wsum;
     st.s2 = s2;
-    st.s4 = s4;
+    st.s4 = std::array::from_fn(|l| s4[l] + s4o[l]);
     st.peak = peak;
     st.max_w = max_w;
     st.max_ms = max_ms;
 }
 
+/// One call's worth of steps: lane `l` reads `x[l·m + t]` for `t` in
+/// `t0..t0 + len`; the steps replace the ring rows `pos..pos + len`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Run<'a> {
+    /// The whole slice.
+    pub x: &'a [f64],
+    /// Stride between the lanes' starts.
+    pub m: usize,
+    /// First step.
+    pub t0: usize,
+    /// First ring row.
+    pub pos: usize,
+    /// Number of steps.
+    pub len: usize,
+}
+
+/// [`steps`] for the number of general sections, then, when the steps
+/// reach the end of the ring, the refresh of the window sums.
 #[inline(always)]
-fn steps_any<A: Arith>(c: &Coefs, st: &mut Lanes, x: &[f64], m: usize, t0: usize, ring: &mut [V]) {
-    match c.count {
-        2 => steps::<A, 2>(c, st, x, m, t0, ring),
-        3 => steps::<A, 3>(c, st, x, m, t0, ring),
-        _ => steps::<A, 4>(c, st, x, m, t0, ring),
+fn steps_any<A: Arith>(c: &Coefs, st: &mut Lanes, r: Run<'_>, ring: &mut [V]) {
+    let rows = &mut ring[r.pos..r.pos + r.len];
+    match c.rest {
+        0 => steps::<A, 0>(c, st, r.x, r.m, r.t0, rows),
+        1 => steps::<A, 1>(c, st, r.x, r.m, r.t0, rows),
+        _ => steps::<A, 2>(c, st, r.x, r.m, r.t0, rows),
+    }
+    if r.pos + r.len == ring.len() {
+        st.refresh_window(ring);
     }
 }
 
@@ -248,9 +345,7 @@ fn steps_any<A: Arith>(c: &Coefs, st: &mut Lanes, x: &[f64], m: usize, t0: usize
 struct WithFma<'a> {
     c: &'a Coefs,
     st: &'a mut Lanes,
-    x: &'a [f64],
-    m: usize,
-    t0: usize,
+    r: Run<'a>,
     ring: &'a mut [V],
 }
 
@@ -260,27 +355,131 @@ impl pulp::NullaryFnOnce for WithFma<'_> {
 
     #[inline(always)]
     fn call(self) {
-        steps_any::<Fused>(self.c, self.st, self.x, self.m, self.t0, self.ring);
+        steps_any::<Fused>(self.c, self.st, self.r, self.ring);
     }
 }
 
-/// Advances every lane over the steps `t0..t0 + ring.len()` (see
-/// [`steps`]), with AVX2 and FMA where the processor has them.
+/// Advances every lane over the steps of `r` (see [`steps`]) and refreshes
+/// the window sums when its rows reach the end of the ring; with AVX2 and
+/// FMA where the processor has them.
 ///
 /// # Panics
-/// If a lane's samples run past the end of `x`.
-pub(crate) fn advance(c: &Coefs, st: &mut Lanes, x: &[f64], m: usize, t0: usize, ring: &mut [V]) {
+/// If a lane's samples run past the end of `r.x`, or the rows past the ring.
+pub(crate) fn advance(c: &Coefs, st: &mut Lanes, r: Run<'_>, ring: &mut [V]) {
     #[cfg(target_arch = "x86_64")]
     if let Some(v3) = pulp::x86::V3::try_new() {
-        v3.vectorize(WithFma {
-            c,
-            st,
-            x,
-            m,
-            t0,
-            ring,
-        });
+        v3.vectorize(WithFma { c, st, r, ring });
         return;
     }
-    steps_any::<Plain>(c, st, x, m, t0, ring);
+    steps_any::<Plain>(c, st, r, ring);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::weighting::Weighting;
+
+    /// The low-pass state maps: run the TDF-II recursion (`Biquad` form) and
+    /// the direct form II side by side on the same input; the maps must turn
+    /// one state into the other (1e-12 of the state scale: a few roundings).
+    #[test]
+    fn low_pass_state_maps_match_both_recursions() {
+        let f = Weighting::Wk.filter(1000.0).expect("rate");
+        let c = f.fused_coefs(0.5);
+        let [a1, a2] = c.lp;
+        let (mut s, mut w) = ([0.0f64; 2], [0.0f64; 2]);
+        for i in 0..500 {
+            let u = ((i * 37) % 101) as f64 / 101.0 - 0.3;
+            // TDF-II, numerator [1, 2, 1].
+            let y = u + s[0];
+            s = [2.0 * u - a1 * y + s[1], u - a2 * y];
+            // Direct form II.
+            let v = u - a1 * w[0] - a2 * w[1];
+            let y2 = v + 2.0 * w[0] + w[1];
+            w = [v, w[0]];
+            assert!((y - y2).abs() < 1e-12 * (1.0 + y.abs()));
+        }
+        let scale = s[0].abs().max(s[1].abs()).max(w[0].abs());
+        let (w_got, s_got) = (c.lp_from_tdf2(s), c.lp_to_tdf2(w));
+        for k in 0..2 {
+            assert!(
+                (w_got[k] - w[k]).abs() < 1e-12 * scale,
+                "{w_got:?} vs {w:?}"
+            );
+            assert!(
+                (s_got[k] - s[k]).abs() < 1e-12 * scale,
+                "{s_got:?} vs {s:?}"
+            );
+        }
+    }
+
+    /// Both kernels (plain arithmetic, and the dispatched one: AVX2 and FMA
+    /// where present) against each lane computed naively from rest: the
+    /// serial filter, then sums, maxima, window sums (zeros before the
+    /// start) and the exponential recursion. 1e-10 relative: rounding only
+    /// (the slow high-pass amplifies it by about 3·10⁵ at 1 kHz).
+    #[test]
+    fn kernels_equal_naive_lanes() {
+        let (fs, m, win) = (1000.0, 5003usize, 1000usize);
+        let x: Vec<f64> = (0..LANES * m)
+            .map(|i| ((i * 7919) % 1013) as f64 / 1013.0 - 0.5 + (i as f64 * 0.01).sin())
+            .collect();
+        let keep = (-1.0f64 / fs).exp();
+        let f = Weighting::Wk.filter(fs).expect("rate");
+        let c = f.fused_coefs(keep);
+        for plain in [true, false] {
+            let mut st = Lanes::zero();
+            let mut ring = vec![[0.0; LANES]; win];
+            let (mut t, mut pos) = (0, 0);
+            while t < m {
+                let len = (m - t).min(win - pos);
+                let r = Run {
+                    x: &x,
+                    m,
+                    t0: t,
+                    pos,
+                    len,
+                };
+                if plain {
+                    steps_any::<Plain>(&c, &mut st, r, &mut ring);
+                } else {
+                    advance(&c, &mut st, r, &mut ring);
+                }
+                pos = (pos + len) % win;
+                t += len;
+            }
+            for l in 0..LANES {
+                let mut g = Weighting::Wk.filter(fs).expect("rate");
+                let y: Vec<f64> = x[l * m..(l + 1) * m]
+                    .iter()
+                    .map(|&v| g.process(v))
+                    .collect();
+                let sq: Vec<f64> = y.iter().map(|v| v * v).collect();
+                let s2: f64 = sq.iter().sum();
+                let s4: f64 = sq.iter().map(|v| v * v).sum();
+                let peak = sq.iter().fold(0.0f64, |a, &b| a.max(b));
+                let max_w = (0..m)
+                    .map(|i| sq[i.saturating_sub(win - 1)..=i].iter().sum::<f64>())
+                    .fold(0.0f64, f64::max);
+                let (mut ms, mut max_ms) = (0.0f64, 0.0f64);
+                for v in &sq {
+                    ms = keep * ms + v;
+                    max_ms = max_ms.max(ms);
+                }
+                for (name, got, want) in [
+                    ("s2", st.s2[l], s2),
+                    ("s4", st.s4[l], s4),
+                    ("peak", st.peak[l], peak),
+                    ("max_w", st.max_w[l], max_w),
+                    ("ms", st.ms[l], ms),
+                    ("max_ms", st.max_ms[l], max_ms),
+                ] {
+                    assert!(
+                        (got / want - 1.0).abs() < 1e-10,
+                        "plain {plain} lane {l} {name}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
 }

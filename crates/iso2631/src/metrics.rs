@@ -64,8 +64,9 @@ pub struct Iso2631Report {
 
 /// One-pass accumulator of every ISO 2631-1 metric: push samples (m/s²) in
 /// any number of calls, ask for the [`Iso2631Report`] at any time. Memory is
-/// one τ window of squares (τ·fs values) and, once a long slice has been
-/// pushed, a work buffer of at most 16 MiB, whatever the record length.
+/// one τ window of squares (τ·fs values), once a long slice has been pushed
+/// four more such windows (fused path) or a work buffer of at most 16 MiB,
+/// whatever the record length.
 #[derive(Debug, Clone)]
 pub struct Iso2631Meter {
     filter: Option<WeightingFilter>,
@@ -172,22 +173,22 @@ impl Iso2631Meter {
         let w = self.warm_up;
         let m = (samples.len() - w) / LANES;
         let used = w + LANES * m;
-        let (sections, count) = filter.fused_sections();
-        let coefs = fused::Coefs {
-            sections,
-            count,
-            keep: self.exp_keep,
-        };
+        let coefs = filter.fused_coefs(self.exp_keep);
         let state = filter.state_mut();
         let egain = self.exp_gain;
         let mut st = Lanes::zero();
         for (k, sec) in state.iter().enumerate() {
-            st.filt[k][0][0] = sec[0];
-            st.filt[k][1][0] = sec[1];
+            let s = if k == 1 {
+                coefs.lp_from_tdf2(*sec)
+            } else {
+                *sec
+            };
+            st.filt[k][0][0] = s[0];
+            st.filt[k][1][0] = s[1];
         }
         st.ms[0] = self.exp_ms / egain;
         st.wsum[0] = self.window_sum;
-        st.peak[0] = self.peak;
+        st.peak[0] = self.peak * self.peak;
         st.max_w[0] = self.max_window_sum;
         st.max_ms[0] = self.max_exp_ms / egain;
         let len = self.ring.len();
@@ -202,18 +203,17 @@ impl Iso2631Meter {
         while t < total {
             let stop = if t < w { w } else { total };
             let end = stop.min(t + (len - pos));
-            fused::advance(
-                &coefs,
-                &mut st,
-                samples,
+            let run = fused::Run {
+                x: samples,
                 m,
-                t,
-                &mut ring[pos..pos + end - t],
-            );
+                t0: t,
+                pos,
+                len: end - t,
+            };
+            fused::advance(&coefs, &mut st, run, &mut ring);
             pos += end - t;
             if pos == len {
                 pos = 0;
-                st.refresh_window(&ring);
             }
             if end == w {
                 st.end_warm_up();
@@ -223,6 +223,9 @@ impl Iso2631Meter {
         let last = LANES - 1;
         for (k, sec) in state.iter_mut().enumerate() {
             *sec = [st.filt[k][0][last], st.filt[k][1][last]];
+            if k == 1 {
+                *sec = coefs.lp_to_tdf2(*sec);
+            }
         }
         for (v, row) in self.ring.iter_mut().zip(&ring) {
             *v = row[last];
@@ -233,7 +236,7 @@ impl Iso2631Meter {
         self.window_sum = st.wsum[last];
         self.sum2 += st.s2.iter().sum::<f64>();
         self.sum4 += st.s4.iter().sum::<f64>();
-        self.peak = st.peak.iter().fold(0.0, |a, &b| f64::max(a, b));
+        self.peak = st.peak.iter().fold(0.0, |a, &b| f64::max(a, b)).sqrt();
         self.max_window_sum = st.max_w.iter().fold(0.0, |a, &b| f64::max(a, b));
         self.max_exp_ms = egain * st.max_ms.iter().fold(0.0, |a, &b| f64::max(a, b));
         self.n += used as u64;
@@ -243,10 +246,18 @@ impl Iso2631Meter {
     /// Consumes samples (m/s²). Non-finite samples are the caller's to reject
     /// (see [`crate::check_finite`]); they would propagate to every metric.
     ///
-    /// Long slices are weighted in pieces of [`WeightingFilter::lane_chunk`]
-    /// samples (a work buffer of at most 16 MiB, kept for later calls) so that
-    /// the filter can run several stretches side by side; short ones in
-    /// pieces of 2048 samples on the stack.
+    /// Long slices (at least about three warm-up lengths, see below; 2.3·10⁵
+    /// samples for Wk at 1 kHz) take a fused path: the slice is cut into four
+    /// stretches weighted and accumulated side by side in one pass, in SIMD
+    /// registers (AVX2 and FMA where the processor has them, chosen at run
+    /// time). Every stretch after the first starts from rest a warm-up length
+    /// before its own samples: the settling length of the weighting (its free
+    /// response down by 10⁻¹⁸) plus that of the exponential running mean
+    /// square (41.5 τ); the results equal those of the sample-by-sample path
+    /// to rounding. Slices too short for it but at least
+    /// [`WeightingFilter::lane_chunk`] long are weighted in pieces of that
+    /// length (a work buffer of at most 16 MiB, kept for later calls); short
+    /// ones in pieces of 2048 samples on the stack.
     pub fn push_slice(&mut self, samples: &[f64]) {
         const CHUNK: usize = 2048;
         if samples.len() >= self.fused_from() {
@@ -476,4 +487,115 @@ pub fn motion_sickness_dose(signal: &[f64], fs_hz: f64) -> Result<f64> {
 /// `K_m · MSDV_z` with `K_m = 1/3` (ISO 2631-1 Annex D), from MSDV (m/s^1.5).
 pub fn percent_vomiting(msdv: f64) -> f64 {
     msdv / 3.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The metrics computed naively here: the signal weighted sample by
+    /// sample by the plain serial recursion, then each metric from its
+    /// definition (every 1 s window summed afresh, the exponential mean
+    /// square by its recursion).
+    fn naive(w: Weighting, fs: f64, x: &[f64]) -> [f64; 5] {
+        let mut f = w.filter(fs).expect("rate");
+        let y: Vec<f64> = x.iter().map(|&v| f.process(v)).collect();
+        let n = y.len() as f64;
+        let dt = 1.0 / fs;
+        let a_w = (y.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
+        let vdv = (y.iter().map(|v| v.powi(4)).sum::<f64>() * dt).powf(0.25);
+        let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let win = (fs * RUNNING_RMS_TAU_S).round() as usize;
+        let max_win = y
+            .windows(win)
+            .map(|w| w.iter().map(|v| v * v).sum::<f64>())
+            .fold(0.0f64, f64::max);
+        let keep = (-dt / RUNNING_RMS_TAU_S).exp();
+        let (mut ms, mut max_ms) = (0.0f64, 0.0f64);
+        for v in &y {
+            ms = keep * ms + (1.0 - keep) * v * v;
+            max_ms = max_ms.max(ms);
+        }
+        [a_w, vdv, peak, (max_win / win as f64).sqrt(), max_ms.sqrt()]
+    }
+
+    /// Noise-like samples, a slow sine, an offset and a loud burst (so that
+    /// maxima fall inside one stretch and quiet parts follow loud ones).
+    fn signal(n: usize, fs: f64) -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                let t = i as f64 / fs;
+                let burst = if (n / 3..n / 3 + 40).contains(&i) {
+                    25.0
+                } else {
+                    0.0
+                };
+                ((i * 7919) % 1013) as f64 / 1013.0 - 0.5 + 2.0 * (1.3 * t).sin() + 0.3 + burst
+            })
+            .collect()
+    }
+
+    /// Slices long enough for the fused lane path, pushed in pieces of odd
+    /// sizes between short ones (ordinary path) and at the very start (the
+    /// first window goes the ordinary way), give the naive metrics. 1e-10:
+    /// rounding (fused multiply-adds, other association of the sums and of
+    /// the cascade) is amplified by about 1/(1 − r)² ≈ 2·10⁴ in the slow
+    /// high-pass (pole radius r at these rates); the differences seen are
+    /// below 3e-12.
+    #[test]
+    fn fused_path_equals_naive_metrics() {
+        for w in Weighting::ALL {
+            let fs = w.min_sample_rate_hz() * 1.1;
+            let mut m = Iso2631Meter::new(fs, w).expect("rate");
+            let long = m.fused_from();
+            // Wh (hand-arm, fs > 3 kHz) needs 4.5·10⁵ samples: one long piece.
+            let pieces = if w == Weighting::Wh {
+                vec![long + 3, 7]
+            } else {
+                assert!(long < 120_000, "{w}: fused from {long} samples");
+                vec![long + 3, 7, 1001, 2 * long + 5, 3, long + LANES + 1]
+            };
+            let x = signal(pieces.iter().sum(), fs);
+            let mut at = 0;
+            for &p in &pieces {
+                m.push_slice(&x[at..at + p]);
+                at += p;
+            }
+            let r = m.report().expect("samples");
+            assert_eq!(r.samples, x.len());
+            let want = naive(w, fs, &x);
+            let got = [r.a_w, r.vdv, r.peak, r.mtvv, r.mtvv_exp];
+            for (name, (g, e)) in ["a_w", "vdv", "peak", "mtvv", "mtvv_exp"]
+                .iter()
+                .zip(got.iter().zip(&want))
+            {
+                assert!((g / e - 1.0).abs() < 1e-10, "{w} {name}: {g} vs {e}");
+            }
+            // The filter state carries on as the serial one's.
+            let mut serial = w.filter(fs).expect("rate");
+            for &v in &x {
+                serial.process(v);
+            }
+            let next = m.filter.as_mut().expect("weighted").process(1.0);
+            let scale = want[2];
+            assert!((next - serial.process(1.0)).abs() < 1e-9 * scale, "{w}");
+        }
+    }
+
+    /// The first long push of a meter that has not yet seen one window, and
+    /// a long push right after a short one.
+    #[test]
+    fn fused_path_from_the_first_sample() {
+        let (w, fs) = (Weighting::Wd, 300.0);
+        let mut m = Iso2631Meter::new(fs, w).expect("rate");
+        let n = m.fused_from() + 11;
+        let x = signal(n + 100, fs);
+        m.push_slice(&x[..100]);
+        m.push_slice(&x[100..]);
+        let r = m.report().expect("samples");
+        let want = naive(w, fs, &x);
+        for (g, e) in [r.a_w, r.vdv, r.peak, r.mtvv, r.mtvv_exp].iter().zip(&want) {
+            assert!((g / e - 1.0).abs() < 1e-9, "{g} vs {e}");
+        }
+    }
 }
