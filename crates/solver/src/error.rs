@@ -154,6 +154,14 @@ pub(crate) fn output_index(sys: &wbv_mdof::System, label: &str) -> Result<usize>
 
 /// Checks a frequency list: finite and non-negative.
 pub(crate) fn check_freqs(freqs_hz: &[f64]) -> Result<()> {
+    // One branch-free pass first (NaN fails the comparisons); the index only
+    // when something is wrong.
+    if freqs_hz
+        .iter()
+        .fold(true, |ok, &f| ok & (0.0..=f64::MAX).contains(&f))
+    {
+        return Ok(());
+    }
     for (index, &value) in freqs_hz.iter().enumerate() {
         if !value.is_finite() || value < 0.0 {
             return Err(Error::BadFrequency { index, value });

@@ -14,7 +14,7 @@ use wbv_mdof::System;
 
 use crate::band::{BandSystem, BandWork};
 use crate::error::{Error, Result, check_freqs, input_index, output_index};
-use crate::modal_sum::{BLOCK, ModalTerms, ModalValue};
+use crate::modal_sum::{BLOCK, ModalTerms, Trust};
 use crate::state::{
     BalancedState, C64, RIGID_TOLERANCE, base_condensation, damping_residual, eigen,
     static_influence,
@@ -295,52 +295,72 @@ impl FrequencyResponse {
         let mut result = Vec::with_capacity(freqs_hz.len());
         let mut work: Option<BandWork> = None;
         let mut omegas = [0.0; BLOCK];
-        let mut modal = [ModalValue::Cancelled; BLOCK];
+        let mut sums = [C64::new(0.0, 0.0); BLOCK];
+        let mut trust = [Trust::Cancelled; BLOCK];
+        // The base's own dynamic stiffness `Kbb + iω Cbb` (apparent mass of
+        // a base that does not carry the system rigidly).
+        let (kbb, cbb) = (
+            self.sys.base_stiffness[(b, b)],
+            self.sys.base_damping[(b, b)],
+        );
         for block in freqs_hz.chunks(BLOCK) {
-            let omegas = &mut omegas[..block.len()];
+            let len = block.len();
+            let omegas = &mut omegas[..len];
             for (w, f) in omegas.iter_mut().zip(block) {
                 *w = 2.0 * PI * f;
             }
-            if let Some(t) = &terms {
-                t.evaluate_block(
+            let all_trusted = match &terms {
+                Some(t) => t.evaluate_block(
                     omegas,
                     f64::EPSILON * self.condition,
                     CANCELLATION_LIMIT,
-                    &mut modal,
-                );
+                    &mut sums,
+                    &mut trust,
+                ),
+                None => false,
+            };
+            let start = result.len();
+            // The modal values first, as the quantity asks (the untrusted
+            // and the 0 Hz ones are replaced below).
+            match quantity {
+                Quantity::Displacement { .. } => result.extend_from_slice(&sums[..len]),
+                _ if rigid => result.extend_from_slice(&sums[..len]),
+                _ => result.extend(
+                    sums.iter()
+                        .zip(omegas.iter())
+                        .map(|(&sum, &w)| (C64::new(kbb, w * cbb) - sum) / (-w * w)),
+                ),
             }
-            for ((&f, &omega), &modal) in block.iter().zip(omegas.iter()).zip(&modal) {
-                let value = if f == 0.0 {
-                    self.at_zero(b, quantity, rigid, input)?
-                } else {
-                    // Displacement ratio or apparent mass at this frequency.
-                    let v = match modal {
-                        ModalValue::Value(sum) => match quantity {
-                            Quantity::Displacement { .. } => sum,
-                            _ if rigid => sum,
-                            _ => {
-                                let f0 = C64::new(
-                                    self.sys.base_stiffness[(b, b)],
-                                    omega * self.sys.base_damping[(b, b)],
-                                );
-                                (f0 - sum) / (-omega * omega)
-                            }
-                        },
-                        ModalValue::Resonance => {
-                            return Err(Error::UndampedResonance { frequency_hz: f });
-                        }
-                        ModalValue::Cancelled => {
-                            let work = work.get_or_insert_with(|| self.band.work());
-                            direct_value(&self.sys, &self.band, work, b, quantity, omega, f)?
-                        }
-                    };
-                    if matches!(quantity, Quantity::Impedance) {
-                        v * C64::new(0.0, omega)
-                    } else {
-                        v
+            if matches!(quantity, Quantity::Impedance) {
+                for (v, &w) in result[start..].iter_mut().zip(omegas.iter()) {
+                    *v *= C64::new(0.0, w);
+                }
+            }
+            let has_zero = block.iter().fold(false, |z, &f| z | (f == 0.0));
+            if all_trusted && !has_zero {
+                continue;
+            }
+            for i in 0..len {
+                let (f, omega) = (block[i], omegas[i]);
+                if f == 0.0 {
+                    result[start + i] = self.at_zero(b, quantity, rigid, input)?;
+                    continue;
+                }
+                let v = match trust[i] {
+                    Trust::Value => continue,
+                    Trust::Resonance => {
+                        return Err(Error::UndampedResonance { frequency_hz: f });
+                    }
+                    Trust::Cancelled => {
+                        let work = work.get_or_insert_with(|| self.band.work());
+                        direct_value(&self.sys, &self.band, work, b, quantity, omega, f)?
                     }
                 };
-                result.push(value);
+                result[start + i] = if matches!(quantity, Quantity::Impedance) {
+                    v * C64::new(0.0, omega)
+                } else {
+                    v
+                };
             }
         }
         Ok(result)

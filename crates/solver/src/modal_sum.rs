@@ -10,9 +10,13 @@
 //! n3 = 2 Re p2, n2 = 2 Re(p1 − p2 λ̄), n1 = 2 Re(p0 − p1 λ̄), n0 = −2 Re(p0 λ̄),
 //! ```
 //!
-//! which costs one real division per pair and frequency; real eigenvalues
-//! (overdamped modes) are summed singly. The loops run over frequencies in
-//! blocks with the terms outermost, so they vectorize.
+//! real eigenvalues (overdamped modes) are summed singly. Every term is then
+//! a quotient `(A(ω) + i B(ω)) / (C(ω) + i D(ω))` of real polynomials in `ω`.
+//! The loops run over a vector of frequencies at a time with the terms
+//! innermost and the sums in registers, compiled for the processor's widest
+//! vector instructions (AVX-512 or AVX2 with FMA, chosen at run time); the
+//! real divisions `1/|C + iD|²` of a group of up to four terms share one
+//! division (the product of the denominators, inverted once).
 //!
 //! Each frequency also gets a first-order bound on its rounding error,
 //! `ε · cond(V) · Σ_k e_k(ω) / |D_k(ω)|`, where `e_k` collects the magnitudes
@@ -21,57 +25,124 @@
 
 use crate::state::C64;
 
-/// Frequencies per block (stack arrays of the inner loops).
+/// Frequencies per block (stack arrays of the callers' loops).
 pub(crate) const BLOCK: usize = 64;
+
+/// Terms whose denominators share one division.
+const GROUP: usize = 4;
 
 /// `|s − λ|² ≤ RESONANCE · |λ|²` is treated as an undamped resonance.
 const RESONANCE: f64 = 1e-30;
 
-/// Conjugate-pair terms, structure of arrays.
-#[derive(Debug, Clone, Default)]
-struct Pairs {
-    /// `|λ|²`.
-    q0: Vec<f64>,
-    /// `−2 Re λ`.
-    m2a: Vec<f64>,
-    /// `1 / (4 |λ|⁴)`: scales `|D|²` to the resonance test.
-    res: Vec<f64>,
-    n: [Vec<f64>; 4],
-    e: [Vec<f64>; 4],
-}
+/// Denominators within `[1/SAFE, SAFE]` keep every product of a group (at
+/// most `SAFE^GROUP = 1e280`) and its inverse clear of overflow and
+/// underflow; a frequency with a denominator outside is not trusted.
+const SAFE: f64 = 1e70;
 
-/// A term of a real eigenvalue (or an unpaired one).
+/// One term `(A(ω) + i B(ω)) / (C(ω) + i D(ω))` with
+/// `A = a0 + a1 ω + a2 ω²`, `B = b0 + b1 ω + b2 ω² + b3 ω³`, `C = c0 + c2 ω²`,
+/// `D = d0 + d1 ω`, its error magnitude `e(ω) = e0 + e1 ω + e2 ω² + e3 ω³`
+/// and `res`, which scales `C² + D²` to `|s − λ|² / |λ|²` for the resonance
+/// test (exactly for a single eigenvalue; for a pair the nearer member
+/// dominates `|D|² = |s − λ|² |s − λ̄|² ≈ |s − λ|² · 4|λ|²`).
 #[derive(Debug, Clone, Copy)]
-struct Single {
-    lambda: C64,
-    p: [C64; 3],
+struct Term {
+    a: [f64; 3],
+    b: [f64; 4],
+    c0: f64,
+    c2: f64,
+    d0: f64,
+    d1: f64,
+    e: [f64; 4],
+    res: f64,
 }
 
-/// Per-frequency accumulators of one block: the sum (real, imaginary), the
-/// squared error scale and the nearest approach to an eigenvalue.
-struct BlockSums {
-    sr: [f64; BLOCK],
-    si: [f64; BLOCK],
-    err: [f64; BLOCK],
-    near: [f64; BLOCK],
+impl Term {
+    /// The pair of `λ` (positive imaginary part) and `λ̄` with numerators
+    /// `p = [p0, p1, p2]` at `λ`.
+    fn pair(lambda: C64, p: [C64; 3]) -> Self {
+        let lb = lambda.conj();
+        let l = lambda.norm();
+        let q0 = lambda.norm_sqr();
+        let [n0, n1, n2, n3] = [
+            -2.0 * (p[0] * lb).re,
+            2.0 * (p[0] - p[1] * lb).re,
+            2.0 * (p[1] - p[2] * lb).re,
+            2.0 * p[2].re,
+        ];
+        let a = [p[0].norm(), p[1].norm(), p[2].norm()];
+        Term {
+            // (n0 − n2 ω²) + i ω (n1 − n3 ω²) over (|λ|² − ω²) − i 2 Re λ ω.
+            a: [n0, 0.0, -n2],
+            b: [0.0, n1, 0.0, -n3],
+            c0: q0,
+            c2: -1.0,
+            d0: 0.0,
+            d1: -2.0 * lambda.re,
+            e: [
+                2.0 * a[0] * l,
+                2.0 * (a[0] + a[1] * l),
+                2.0 * (a[1] + a[2] * l),
+                2.0 * a[2],
+            ],
+            res: 1.0 / (4.0 * q0 * q0),
+        }
+    }
+
+    /// The term of one eigenvalue `λ` with numerators `p = [p0, p1, p2]`.
+    fn single(lambda: C64, p: [C64; 3]) -> Self {
+        Term {
+            // (p0 + iω p1 − ω² p2) / (iω − λ).
+            a: [p[0].re, -p[1].im, -p[2].re],
+            b: [p[0].im, p[1].re, -p[2].im, 0.0],
+            c0: -lambda.re,
+            c2: 0.0,
+            d0: -lambda.im,
+            d1: 1.0,
+            e: [p[0].norm(), p[1].norm(), p[2].norm(), 0.0],
+            res: 1.0 / lambda.norm_sqr(),
+        }
+    }
 }
 
 /// The terms of one response, ready to evaluate.
 #[derive(Debug, Clone)]
 pub(crate) struct ModalTerms {
-    pairs: Pairs,
-    singles: Vec<Single>,
+    terms: Vec<Term>,
+    arch: pulp::Arch,
 }
 
-/// The value of the modal sum at one frequency.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum ModalValue {
+/// How far the modal sum at one frequency can be trusted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Trust {
     /// The sum, trusted to the cancellation limit.
-    Value(C64),
+    Value,
     /// The terms cancel beyond double precision: solve directly.
     Cancelled,
     /// `iω` lies on an eigenvalue (zero damping).
     Resonance,
+}
+
+/// The value of the modal sum at one frequency.
+#[cfg(test)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum ModalValue {
+    Value(C64),
+    Cancelled,
+    Resonance,
+}
+
+#[cfg(test)]
+fn modal_values<'a>(
+    sums: &'a [C64],
+    trust: &'a [Trust],
+    len: usize,
+) -> impl Iterator<Item = ModalValue> + 'a {
+    sums.iter().zip(trust).take(len).map(|(&v, t)| match t {
+        Trust::Value => ModalValue::Value(v),
+        Trust::Cancelled => ModalValue::Cancelled,
+        Trust::Resonance => ModalValue::Resonance,
+    })
 }
 
 impl ModalTerms {
@@ -81,8 +152,7 @@ impl ModalTerms {
     pub(crate) fn new(lambdas: &[C64], p0: &[C64], p1: &[C64], p2: &[C64]) -> Self {
         let m = lambdas.len();
         let mut used = vec![false; m];
-        let mut pairs = Pairs::default();
-        let mut singles = Vec::new();
+        let mut terms = Vec::new();
         for k in 0..m {
             if used[k] {
                 continue;
@@ -112,19 +182,22 @@ impl ModalTerms {
                     used[j] = true;
                     // The member with positive imaginary part carries the numerators.
                     let top = if lk.im > 0.0 { k } else { j };
-                    pairs.push(lambdas[top], [p0[top], p1[top], p2[top]]);
+                    terms.push(Term::pair(lambdas[top], [p0[top], p1[top], p2[top]]));
                 }
-                None => singles.push(Single {
-                    lambda: lk,
-                    p: [p0[k], p1[k], p2[k]],
-                }),
+                None => terms.push(Term::single(lk, [p0[k], p1[k], p2[k]])),
             }
         }
-        ModalTerms { pairs, singles }
+        ModalTerms {
+            terms,
+            arch: pulp::Arch::new(),
+        }
     }
 
-    fn count(&self) -> usize {
-        self.pairs.q0.len() + self.singles.len()
+    /// Pair terms and single terms.
+    #[cfg(test)]
+    fn counts(&self) -> (usize, usize) {
+        let pairs = self.terms.iter().filter(|t| t.c2 != 0.0).count();
+        (pairs, self.terms.len() - pairs)
     }
 
     /// The sum at each `ω ≥ 0` (rad/s) of `omegas`, with `eps_cond = ε·cond(V)`
@@ -132,126 +205,282 @@ impl ModalTerms {
     #[cfg(test)]
     pub(crate) fn evaluate(&self, omegas: &[f64], eps_cond: f64, limit: f64) -> Vec<ModalValue> {
         let mut out = Vec::with_capacity(omegas.len());
-        let mut block = [ModalValue::Cancelled; BLOCK];
+        let mut sums = [C64::new(0.0, 0.0); BLOCK];
+        let mut trust = [Trust::Value; BLOCK];
         for w in omegas.chunks(BLOCK) {
-            self.evaluate_block(w, eps_cond, limit, &mut block);
-            out.extend_from_slice(&block[..w.len()]);
+            self.evaluate_block(w, eps_cond, limit, &mut sums, &mut trust);
+            out.extend(modal_values(&sums, &trust, w.len()));
         }
         out
     }
 
-    /// As [`ModalTerms::evaluate`] for at most [`BLOCK`] frequencies, into
-    /// the first `omegas.len()` entries of `out`.
+    /// As [`ModalTerms::evaluate`] on the instruction set of `simd`.
+    #[cfg(test)]
+    fn evaluate_with<S: pulp::Simd>(
+        &self,
+        simd: S,
+        omegas: &[f64],
+        eps_cond: f64,
+        limit: f64,
+    ) -> Vec<ModalValue> {
+        let mut out = Vec::with_capacity(omegas.len());
+        let mut sums = [C64::new(0.0, 0.0); BLOCK];
+        let mut trust = [Trust::Value; BLOCK];
+        for w in omegas.chunks(BLOCK) {
+            let op = BlockSums {
+                terms: &self.terms,
+                omegas: w,
+                scale: self.terms.len() as f64 * eps_cond * eps_cond,
+                limit2: limit * limit,
+                sums: &mut sums,
+                trust: &mut trust,
+            };
+            block_sums(simd, op);
+            out.extend(modal_values(&sums, &trust, w.len()));
+        }
+        out
+    }
+
+    /// The sum at each `ω ≥ 0` (rad/s) of at most [`BLOCK`] `omegas`, with
+    /// `eps_cond = ε·cond(V)` and the accepted relative rounding error
+    /// `limit`, into the first `omegas.len()` entries of `sums`, and how far
+    /// each can be trusted into `trust`. Returns whether every sum is trusted.
     pub(crate) fn evaluate_block(
         &self,
         omegas: &[f64],
         eps_cond: f64,
         limit: f64,
-        out: &mut [ModalValue; BLOCK],
-    ) {
+        sums: &mut [C64; BLOCK],
+        trust: &mut [Trust; BLOCK],
+    ) -> bool {
         let len = omegas.len();
         assert!(len <= BLOCK, "at most {BLOCK} frequencies per block");
-        let scale = self.count() as f64 * eps_cond * eps_cond;
-        let mut acc = BlockSums {
-            sr: [0.0; BLOCK],
-            si: [0.0; BLOCK],
-            err: [0.0; BLOCK],
-            near: [f64::INFINITY; BLOCK],
-        };
-        self.pairs.accumulate(omegas, &mut acc);
-        for t in &self.singles {
-            t.accumulate(omegas, &mut acc);
+        // Compiled for the best instruction set the processor offers.
+        self.arch.dispatch(BlockSums {
+            terms: &self.terms,
+            omegas,
+            scale: self.terms.len() as f64 * eps_cond * eps_cond,
+            limit2: limit * limit,
+            sums,
+            trust,
+        })
+    }
+}
+
+/// [`block_sums`] as a [`pulp::WithSimd`] operation, so that it is compiled
+/// (inlined) with the instruction set chosen at run time.
+struct BlockSums<'a> {
+    terms: &'a [Term],
+    omegas: &'a [f64],
+    scale: f64,
+    limit2: f64,
+    sums: &'a mut [C64; BLOCK],
+    trust: &'a mut [Trust; BLOCK],
+}
+
+impl pulp::WithSimd for BlockSums<'_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> bool {
+        block_sums(simd, self)
+    }
+}
+
+/// Per-frequency results of one block: the sum (real, imaginary), the
+/// squared error scale, the nearest approach to an eigenvalue and the
+/// smallest and largest denominator.
+struct BlockArrays {
+    sr: [f64; BLOCK],
+    si: [f64; BLOCK],
+    err: [f64; BLOCK],
+    near: [f64; BLOCK],
+    lo: [f64; BLOCK],
+    hi: [f64; BLOCK],
+}
+
+/// The sums of one block, a vector of frequencies at a time (8 with
+/// AVX-512, 4 with AVX2, 1 in the scalar fallback); whether every one is
+/// trusted.
+#[inline(always)]
+fn block_sums<S: pulp::Simd>(simd: S, op: BlockSums<'_>) -> bool {
+    let BlockSums {
+        terms,
+        omegas,
+        scale,
+        limit2,
+        sums,
+        trust,
+    } = op;
+    let len = omegas.len();
+    let mut padded = [0.0; BLOCK];
+    padded[..len].copy_from_slice(omegas);
+    let mut out = BlockArrays {
+        sr: [0.0; BLOCK],
+        si: [0.0; BLOCK],
+        err: [0.0; BLOCK],
+        near: [0.0; BLOCK],
+        lo: [0.0; BLOCK],
+        hi: [0.0; BLOCK],
+    };
+    {
+        let (w_v, _) = S::as_simd_f64s(&padded);
+        let (sr_v, _) = S::as_mut_simd_f64s(&mut out.sr);
+        let (si_v, _) = S::as_mut_simd_f64s(&mut out.si);
+        let (err_v, _) = S::as_mut_simd_f64s(&mut out.err);
+        let (near_v, _) = S::as_mut_simd_f64s(&mut out.near);
+        let (lo_v, _) = S::as_mut_simd_f64s(&mut out.lo);
+        let (hi_v, _) = S::as_mut_simd_f64s(&mut out.hi);
+        let chunks = len.div_ceil(S::F64_LANES);
+        for c in 0..chunks {
+            let acc = chunk_sums(simd, terms, w_v[c]);
+            sr_v[c] = acc.sr;
+            si_v[c] = acc.si;
+            err_v[c] = acc.err;
+            near_v[c] = acc.near;
+            lo_v[c] = acc.lo;
+            hi_v[c] = acc.hi;
         }
-        let BlockSums { sr, si, err, near } = acc;
-        for i in 0..len {
-            let sum = C64::new(sr[i], si[i]);
-            out[i] = if near[i] <= RESONANCE {
-                ModalValue::Resonance
-            } else if scale * err[i] > limit * limit * sum.norm_sqr() || !sum.re.is_finite() {
-                ModalValue::Cancelled
+    }
+    // Branch-free, so that it vectorizes; the verdicts only when needed.
+    let ok = |i: usize| {
+        let n2 = out.sr[i] * out.sr[i] + out.si[i] * out.si[i];
+        // Written so that NaN fails the test.
+        (out.near[i] > RESONANCE)
+            & (out.lo[i] >= 1.0 / SAFE)
+            & (out.hi[i] <= SAFE)
+            & (scale * out.err[i] <= limit2 * n2)
+            & out.sr[i].is_finite()
+            & out.si[i].is_finite()
+    };
+    let all = (0..len).fold(true, |all, i| all & ok(i));
+    for (i, sum) in sums[..len].iter_mut().enumerate() {
+        *sum = C64::new(out.sr[i], out.si[i]);
+    }
+    if all {
+        trust[..len].fill(Trust::Value);
+    } else {
+        for (i, t) in trust[..len].iter_mut().enumerate() {
+            *t = if ok(i) {
+                Trust::Value
+            } else if out.near[i] <= RESONANCE {
+                Trust::Resonance
             } else {
-                ModalValue::Value(sum)
+                Trust::Cancelled
             };
         }
     }
+    all
 }
 
-impl Pairs {
-    fn push(&mut self, lambda: C64, p: [C64; 3]) {
-        let lb = lambda.conj();
-        let l = lambda.norm();
-        let q0 = lambda.norm_sqr();
-        self.q0.push(q0);
-        self.m2a.push(-2.0 * lambda.re);
-        self.res.push(1.0 / (4.0 * q0 * q0));
-        let n = [
-            -2.0 * (p[0] * lb).re,
-            2.0 * (p[0] - p[1] * lb).re,
-            2.0 * (p[1] - p[2] * lb).re,
-            2.0 * p[2].re,
-        ];
-        let a = [p[0].norm(), p[1].norm(), p[2].norm()];
-        let e = [
-            2.0 * a[0] * l,
-            2.0 * (a[0] + a[1] * l),
-            2.0 * (a[1] + a[2] * l),
-            2.0 * a[2],
-        ];
-        for d in 0..4 {
-            self.n[d].push(n[d]);
-            self.e[d].push(e[d]);
+/// The sums of one vector of frequencies (see [`BlockArrays`]).
+struct LaneSums<V> {
+    sr: V,
+    si: V,
+    err: V,
+    near: V,
+    lo: V,
+    hi: V,
+}
+
+/// `C² + D²` of term `t` at `ω = w`, `w2 = ω²`.
+#[inline(always)]
+fn denominator<S: pulp::Simd>(simd: S, t: &Term, w: S::f64s, w2: S::f64s) -> S::f64s {
+    let dre = simd.mul_add_f64s(simd.splat_f64s(t.c2), w2, simd.splat_f64s(t.c0));
+    let dim = simd.mul_add_f64s(simd.splat_f64s(t.d1), w, simd.splat_f64s(t.d0));
+    simd.mul_add_f64s(dre, dre, simd.mul_f64s(dim, dim))
+}
+
+/// `((c3 ω + c2) ω + c1) ω + c0`.
+#[inline(always)]
+fn cubic<S: pulp::Simd>(simd: S, c: [f64; 4], w: S::f64s) -> S::f64s {
+    let v = simd.mul_add_f64s(simd.splat_f64s(c[3]), w, simd.splat_f64s(c[2]));
+    let v = simd.mul_add_f64s(v, w, simd.splat_f64s(c[1]));
+    simd.mul_add_f64s(v, w, simd.splat_f64s(c[0]))
+}
+
+impl<V: Copy> LaneSums<V> {
+    /// Adds the `N` terms of `group` (`N ≥ 1`), their denominators inverted
+    /// with one division.
+    #[inline(always)]
+    fn add_group<S: pulp::Simd<f64s = V>, const N: usize>(
+        &mut self,
+        simd: S,
+        group: &[Term],
+        w: V,
+        w2: V,
+    ) {
+        let one = simd.splat_f64s(1.0);
+        // (Loops, not closures: a closure would lose the target features.)
+        let mut d = [one; N];
+        for g in 0..N {
+            d[g] = denominator(simd, &group[g], w, w2);
+        }
+        let mut prefix = [one; N];
+        for g in 1..N {
+            prefix[g] = simd.mul_f64s(prefix[g - 1], d[g - 1]);
+        }
+        let mut r = simd.div_f64s(one, simd.mul_f64s(prefix[N - 1], d[N - 1]));
+        for g in (0..N).rev() {
+            let inv = simd.mul_f64s(r, prefix[g]);
+            r = simd.mul_f64s(r, d[g]);
+            self.add(simd, &group[g], w, w2, d[g], inv);
         }
     }
 
-    fn accumulate(&self, omegas: &[f64], acc: &mut BlockSums) {
-        let len = omegas.len();
-        for k in 0..self.q0.len() {
-            let (q0, m2a, res) = (self.q0[k], self.m2a[k], self.res[k]);
-            let [n0, n1, n2, n3] = [self.n[0][k], self.n[1][k], self.n[2][k], self.n[3][k]];
-            let [e0, e1, e2, e3] = [self.e[0][k], self.e[1][k], self.e[2][k], self.e[3][k]];
-            let (sr, si, err, near) = (
-                &mut acc.sr[..len],
-                &mut acc.si[..len],
-                &mut acc.err[..len],
-                &mut acc.near[..len],
-            );
-            for i in 0..len {
-                let w = omegas[i];
-                let w2 = w * w;
-                let nre = n0 - n2 * w2;
-                let nim = w * (n1 - n3 * w2);
-                let dre = q0 - w2;
-                let dim = m2a * w;
-                let den = dre * dre + dim * dim;
-                let inv = 1.0 / den;
-                sr[i] += (nre * dre + nim * dim) * inv;
-                si[i] += (nim * dre - nre * dim) * inv;
-                let e = (e0 + e2 * w2) + w * (e1 + e3 * w2);
-                err[i] += e * e * inv;
-                near[i] = near[i].min(den * res);
-            }
-        }
+    /// Adds term `t` at `ω = w` (`w2 = ω²`) with denominator `d = C² + D²`
+    /// and `inv = 1/d`.
+    #[inline(always)]
+    fn add<S: pulp::Simd<f64s = V>>(&mut self, simd: S, t: &Term, w: V, w2: V, d: V, inv: V) {
+        let dre = simd.mul_add_f64s(simd.splat_f64s(t.c2), w2, simd.splat_f64s(t.c0));
+        let dim = simd.mul_add_f64s(simd.splat_f64s(t.d1), w, simd.splat_f64s(t.d0));
+        let nre = cubic(simd, [t.a[0], t.a[1], t.a[2], 0.0], w);
+        let nim = cubic(simd, t.b, w);
+        let e = cubic(simd, t.e, w);
+        let re = simd.mul_add_f64s(nre, dre, simd.mul_f64s(nim, dim));
+        let im = simd.mul_add_f64s(nim, dre, simd.neg_f64s(simd.mul_f64s(nre, dim)));
+        self.sr = simd.mul_add_f64s(re, inv, self.sr);
+        self.si = simd.mul_add_f64s(im, inv, self.si);
+        self.err = simd.mul_add_f64s(simd.mul_f64s(e, e), inv, self.err);
+        self.near = simd.min_f64s(simd.mul_f64s(d, simd.splat_f64s(t.res)), self.near);
+        self.lo = simd.min_f64s(d, self.lo);
+        self.hi = simd.max_f64s(d, self.hi);
     }
 }
 
-impl Single {
-    fn accumulate(&self, omegas: &[f64], acc: &mut BlockSums) {
-        let [p0, p1, p2] = self.p;
-        let l2 = self.lambda.norm_sqr();
-        let a = [p0.norm(), p1.norm(), p2.norm()];
-        for (i, &w) in omegas.iter().enumerate() {
-            let s = C64::new(0.0, w);
-            let num = p0 + s * (p1 + s * p2);
-            let d = s - self.lambda;
-            let d2 = d.norm_sqr();
-            let term = num * d.conj() / d2;
-            acc.sr[i] += term.re;
-            acc.si[i] += term.im;
-            let e = a[0] + w * (a[1] + w * a[2]);
-            acc.err[i] += e * e / d2;
-            acc.near[i] = acc.near[i].min(d2 / l2);
-        }
+/// Every term's contribution at the frequencies `w` (rad/s), the terms in
+/// groups of [`GROUP`] whose denominators are inverted with one division:
+/// with prefix products `P_g = Π_{j < g} den_j`, `1/den_g = P_g / P_G ·
+/// Π_{j > g} den_j`, taken from the last term back.
+#[inline(always)]
+fn chunk_sums<S: pulp::Simd>(simd: S, terms: &[Term], w: S::f64s) -> LaneSums<S::f64s> {
+    let w2 = simd.mul_f64s(w, w);
+    let zero = simd.splat_f64s(0.0);
+    let one = simd.splat_f64s(1.0);
+    let mut acc = LaneSums {
+        sr: zero,
+        si: zero,
+        err: zero,
+        near: simd.splat_f64s(f64::INFINITY),
+        lo: simd.splat_f64s(f64::INFINITY),
+        hi: zero,
+    };
+    let mut rest = terms;
+    while rest.len() >= GROUP {
+        let (group, tail) = rest.split_at(GROUP);
+        acc.add_group::<S, GROUP>(simd, group, w, w2);
+        rest = tail;
     }
+    if rest.len() >= 2 {
+        let (group, tail) = rest.split_at(2);
+        acc.add_group::<S, 2>(simd, group, w, w2);
+        rest = tail;
+    }
+    for t in rest {
+        let d = denominator(simd, t, w, w2);
+        acc.add(simd, t, w, w2, d, simd.div_f64s(one, d));
+    }
+    acc
 }
 
 #[cfg(test)]
@@ -282,8 +511,7 @@ mod tests {
         // Conjugate numerators for conjugate eigenvalues.
         let p2 = [p2[0], p2[1], p2[0].conj(), p2[4].conj(), p2[4], p2[5]];
         let terms = ModalTerms::new(&lambdas, &p0, &p1, &p2);
-        assert_eq!(terms.pairs.q0.len(), 2);
-        assert_eq!(terms.singles.len(), 2);
+        assert_eq!(terms.counts(), (2, 2));
         let omegas: Vec<f64> = (0..200).map(|i| 0.37 * i as f64).collect();
         let got = terms.evaluate(&omegas, 1e-16, 1e-11);
         for (w, v) in omegas.iter().zip(got) {
@@ -327,5 +555,85 @@ mod tests {
         let terms = ModalTerms::new(&lambdas, &p0, &z, &z);
         let got = terms.evaluate(&[2.0], 1e-16, 1e-11);
         assert_eq!(got[0], ModalValue::Cancelled);
+    }
+
+    /// Terms with conjugate residues: `pairs` pairs and `singles` real
+    /// eigenvalues, coefficients from a fixed sequence.
+    fn random_terms(pairs: usize, singles: usize) -> (Vec<C64>, [Vec<C64>; 3]) {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut lambdas, mut p) = (Vec::new(), [Vec::new(), Vec::new(), Vec::new()]);
+        for k in 0..pairs {
+            let im = 5.0 + 40.0 * k as f64 + 10.0 * next();
+            let l = C64::new(-(0.05 + 0.3 * next().abs()) * im, im);
+            let q: [C64; 3] =
+                std::array::from_fn(|d| C64::new(next(), next()) * 10f64.powi(-(2 * d as i32)));
+            for member in [l, l.conj()] {
+                lambdas.push(member);
+                for d in 0..3 {
+                    p[d].push(if member.im > 0.0 { q[d] } else { q[d].conj() });
+                }
+            }
+        }
+        for k in 0..singles {
+            lambdas.push(C64::new(-3.0 - 20.0 * k as f64 - next().abs(), 0.0));
+            for pd in &mut p {
+                pd.push(C64::new(next(), 0.0));
+            }
+        }
+        (lambdas, p)
+    }
+
+    /// Every group size (4, 2, 1 and their mixtures) on every instruction set
+    /// this processor has, against the term-by-term complex sum.
+    #[test]
+    fn grouped_divisions_on_every_instruction_set_equal_term_by_term_sum() {
+        let omegas: Vec<f64> = (0..150).map(|i| 0.9 * i as f64).collect();
+        for (pairs, singles) in [(1, 0), (0, 1), (1, 1), (2, 1), (3, 2), (5, 2), (4, 5)] {
+            let (lambdas, [p0, p1, p2]) = random_terms(pairs, singles);
+            let terms = ModalTerms::new(&lambdas, &p0, &p1, &p2);
+            assert_eq!(terms.counts(), (pairs, singles));
+            let mut paths = vec![("dispatched", terms.evaluate(&omegas, 1e-16, 1e-11))];
+            paths.push((
+                "scalar",
+                terms.evaluate_with(pulp::Scalar::new(), &omegas, 1e-16, 1e-11),
+            ));
+            #[cfg(target_arch = "x86_64")]
+            if let Some(v3) = pulp::x86::V3::try_new() {
+                paths.push(("avx2", terms.evaluate_with(v3, &omegas, 1e-16, 1e-11)));
+            }
+            for (path, got) in paths {
+                for (w, v) in omegas.iter().zip(got) {
+                    let s = C64::new(0.0, *w);
+                    let want: C64 = (0..lambdas.len())
+                        .map(|k| (p0[k] + s * p1[k] + s * s * p2[k]) / (s - lambdas[k]))
+                        .sum();
+                    let ModalValue::Value(v) = v else {
+                        panic!("{pairs}+{singles} {path}, ω = {w}: {v:?}");
+                    };
+                    assert!(
+                        (v - want).norm() < 1e-12 * want.norm(),
+                        "{pairs}+{singles} {path}, ω = {w}: {v} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// A denominator beyond the range where a group's shared division is
+    /// safe is not trusted (the caller solves directly), not summed wrongly.
+    #[test]
+    fn denominators_out_of_safe_range_are_not_trusted() {
+        let (lambdas, [p0, p1, p2]) = random_terms(4, 0);
+        let terms = ModalTerms::new(&lambdas, &p0, &p1, &p2);
+        // |D| ≈ ω⁴ = 1e80 > SAFE at 1e20 rad/s; fine at 1e3 rad/s.
+        let got = terms.evaluate(&[1e3, 1e20], 1e-16, 1e-11);
+        assert!(matches!(got[0], ModalValue::Value(_)), "{:?}", got[0]);
+        assert_eq!(got[1], ModalValue::Cancelled);
     }
 }
