@@ -8,6 +8,7 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::fused::{self, LANES, Section};
 use crate::signal::{check_finite, check_sample_rate};
 use crate::weighting::{AnalogStage, Weighting};
 
@@ -166,56 +167,6 @@ fn run_engine<const R: usize>(e: &mut Engine, input: &[f64], out: &mut [f64]) {
     e.state = s;
 }
 
-/// Number of stretches of one long signal filtered side by side.
-const LANES: usize = 4;
-
-/// `LANES` independent stretches of one signal in one loop, lane-innermost
-/// state so that the recurrences of different stretches overlap in the
-/// pipeline and in SIMD registers. Lanes after the first start from rest.
-fn run_lanes<const R: usize>(
-    e: &Engine,
-    state: &mut [[[f64; LANES]; 2]; 4],
-    input: &[f64],
-    out: &mut [f64],
-    m: usize,
-) {
-    let (g, hp, lp) = (e.gain, e.hp, e.lp);
-    let rest: [Biquad; R] = std::array::from_fn(|k| e.rest[k]);
-    let mut s = *state;
-    let (x0, xr) = input.split_at(m);
-    let (x1, xr) = xr.split_at(m);
-    let (x2, x3) = xr.split_at(m);
-    let (y0, yr) = out.split_at_mut(m);
-    let (y1, yr) = yr.split_at_mut(m);
-    let (y2, y3) = yr.split_at_mut(m);
-    let (x3, y3) = (&x3[..m], &mut y3[..m]);
-    for t in 0..m {
-        let mut v = [g * x0[t], g * x1[t], g * x2[t], g * x3[t]];
-        for (sign, a, st) in [(-1.0, hp, 0), (1.0, lp, 1)] {
-            for l in 0..LANES {
-                let y = v[l] + s[st][0][l];
-                s[st][0][l] = sign * (v[l] + v[l]) - a[0] * y + s[st][1][l];
-                s[st][1][l] = v[l] - a[1] * y;
-                v[l] = y;
-            }
-        }
-        for k in 0..R {
-            let b = &rest[k];
-            for l in 0..LANES {
-                let y = b.b0 * v[l] + s[2 + k][0][l];
-                s[2 + k][0][l] = b.b1 * v[l] - b.a1 * y + s[2 + k][1][l];
-                s[2 + k][1][l] = b.b2 * v[l] - b.a2 * y;
-                v[l] = y;
-            }
-        }
-        y0[t] = v[0];
-        y1[t] = v[1];
-        y2[t] = v[2];
-        y3[t] = v[3];
-    }
-    *state = s;
-}
-
 /// Largest pole radius of a section `1 + a1 z⁻¹ + a2 z⁻²`.
 fn pole_radius(a1: f64, a2: f64) -> f64 {
     let disc = a1 * a1 - 4.0 * a2;
@@ -271,63 +222,59 @@ impl Engine {
         (1.5 * (1e-18f64).ln() / r.ln()).ceil() as usize + 64
     }
 
-    /// Long slices: the signal is cut into `LANES` stretches filtered side
-    /// by side, the first from the true state and the others from rest; each
-    /// later stretch is then corrected, in order, by the free response of the
-    /// cascade from the true state at its start (linearity), run until it has
-    /// decayed below 10⁻¹⁸ of its start. Same output as the serial loop to
-    /// rounding.
+    /// Long slices: the signal is cut into four stretches filtered side by
+    /// side (see `fused::filter_lanes`), the first from the true state, each
+    /// later one from rest one settling length before its own samples (the
+    /// end of the previous stretch, a warm-up whose outputs are dropped):
+    /// after it the state equals the true one to 10⁻¹⁸ of the state at the
+    /// warm-up's start. Same output as the serial loop to rounding.
     fn process_long(&mut self, input: &[f64], out: &mut [f64]) {
         let n = input.len();
-        let settle = self.settle_samples();
-        let m = n / LANES;
-        if settle == usize::MAX || m < 2 * settle || n < 4096 {
+        let w = self.settle_samples();
+        if n < self.lanes_from() {
             return self.process_into(input, out);
         }
-        let mut lanes = [[[0.0; LANES]; 2]; 4];
-        for (sec, st) in lanes.iter_mut().zip(self.state.iter()) {
-            sec[0][0] = st[0];
-            sec[1][0] = st[1];
+        let m = (n - w) / LANES;
+        let coefs = self.fused_coefs();
+        let mut lanes = fused::lanes_from_state(&coefs, &self.state);
+        fused::filter_lanes(&coefs, &mut lanes, input, out, w, m);
+        self.state = fused::state_of_lane(&coefs, &lanes, LANES - 1);
+        let used = w + LANES * m;
+        if n > used {
+            self.process_into(&input[used..], &mut out[used..]);
         }
-        match self.rest.len() {
-            0 => run_lanes::<0>(self, &mut lanes, input, out, m),
-            1 => run_lanes::<1>(self, &mut lanes, input, out, m),
-            _ => run_lanes::<2>(self, &mut lanes, input, out, m),
-        }
-        let lane_state = |l: usize| -> [[f64; 2]; 4] {
-            std::array::from_fn(|k| [lanes[k][0][l], lanes[k][1][l]])
+    }
+
+    /// Slice length from which [`Engine::process_long`] runs the lanes:
+    /// each stretch at least half a settling length (warm-up at most two
+    /// thirds of the work), and at least 4096 samples; `usize::MAX` for an
+    /// unstable cascade.
+    fn lanes_from(&self) -> usize {
+        let w = self.settle_samples();
+        w.checked_mul(LANES / 2 + 1)
+            .map_or(usize::MAX, |v| v.max(4096) + LANES)
+    }
+
+    /// The cascade in the form of the fused lane paths (`keep` = 0: no
+    /// exponential mean square).
+    fn fused_coefs(&self) -> fused::Coefs {
+        let hp = Biquad {
+            b0: 1.0,
+            b1: -2.0,
+            b2: 1.0,
+            a1: self.hp[0],
+            a2: self.hp[1],
         };
-        // True state at the end of stretch 0; then correct stretches 1, 2, 3.
-        let mut true_state = lane_state(0);
-        let zeros = [0.0; 1024];
-        let mut resp = [0.0; 1024];
-        for l in 1..LANES {
-            let mut free = Engine {
-                state: true_state,
-                ..self.clone()
-            };
-            let y = &mut out[l * m..(l + 1) * m];
-            let mut done = 0;
-            while done < settle {
-                let k = 1024.min(settle - done);
-                free.process_into(&zeros[..k], &mut resp[..k]);
-                for (y, r) in y[done..done + k].iter_mut().zip(&resp[..k]) {
-                    *y += r;
-                }
-                done += k;
-            }
-            // State after this stretch: its own plus the (decayed) free state.
-            let mut own = lane_state(l);
-            for (s, f) in own.iter_mut().zip(free.state.iter()) {
-                s[0] += f[0];
-                s[1] += f[1];
-            }
-            true_state = own;
+        let mut sections = [Section::new(&hp, 1.0); 2];
+        for (s, b) in sections.iter_mut().zip(&self.rest) {
+            *s = Section::new(b, 1.0);
         }
-        self.state = true_state;
-        let tail = LANES * m;
-        if n > tail {
-            self.process_into(&input[tail..], &mut out[tail..]);
+        fused::Coefs {
+            hp: Section::new(&hp, self.gain),
+            lp: self.lp,
+            sections,
+            rest: self.rest.len(),
+            keep: 0.0,
         }
     }
 }
@@ -404,26 +351,10 @@ impl WeightingFilter {
 
     /// The cascade in the form of the meter's fused lane path, with the
     /// exponential mean square's `keep`.
-    pub(crate) fn fused_coefs(&self, keep: f64) -> crate::fused::Coefs {
-        use crate::fused::Section;
-        let e = &self.engine;
-        let hp = Biquad {
-            b0: 1.0,
-            b1: -2.0,
-            b2: 1.0,
-            a1: e.hp[0],
-            a2: e.hp[1],
-        };
-        let mut sections = [Section::new(&hp, 1.0); 2];
-        for (s, b) in sections.iter_mut().zip(&e.rest) {
-            *s = Section::new(b, 1.0);
-        }
-        crate::fused::Coefs {
-            hp: Section::new(&hp, e.gain),
-            lp: e.lp,
-            sections,
-            rest: e.rest.len(),
+    pub(crate) fn fused_coefs(&self, keep: f64) -> fused::Coefs {
+        fused::Coefs {
             keep,
+            ..self.engine.fused_coefs()
         }
     }
 
@@ -450,10 +381,11 @@ impl WeightingFilter {
         self.engine.process(x)
     }
 
-    /// The slice length from which [`WeightingFilter::process_slice`] filters
-    /// several stretches side by side (eight settling lengths of the slowest
-    /// pole, at least 4096 samples); `usize::MAX` when that would exceed
-    /// 2²¹ samples (16 MiB of work buffer for a caller that chunks by it).
+    /// A slice length at which [`WeightingFilter::process_slice`] filters
+    /// several stretches side by side with little warm-up overhead (eight
+    /// settling lengths of the slowest pole, at least 4096 samples; it does so
+    /// from three); `usize::MAX` when that would exceed 2²¹ samples (16 MiB
+    /// of work buffer for a caller that chunks by it).
     pub fn lane_chunk(&self) -> usize {
         let settle = self.engine.settle_samples();
         match settle.checked_mul(2 * LANES) {
@@ -511,7 +443,7 @@ mod tests {
     use super::*;
 
     /// The lengths of `tests/weighting.rs::long_slices_equal_sample_by_sample_filtering`
-    /// take the lane path (each stretch at least twice the settling length),
+    /// take the lane path (each stretch at least half the settling length),
     /// and the settling length matches the high-pass pole radius worked out by
     /// hand: `r = exp(−2π f1 sin 45° / fs)` for the Q = 1/√2 high-pass at 0.4 Hz.
     #[test]
@@ -520,10 +452,15 @@ mod tests {
             (Weighting::Wk, 1000.0, 600_003usize),
             (Weighting::Wd, 250.0, 200_001),
             (Weighting::Wj, 500.0, 400_002),
+            (Weighting::Wf, 20.0, 40_001),
+            (Weighting::Wh, 4000.0, 100_003),
         ] {
             let f = w.filter(fs).unwrap();
             let settle = f.engine.settle_samples();
-            assert!(n / LANES >= 2 * settle, "{w}: {n} vs settle {settle}");
+            assert!(n >= f.engine.lanes_from(), "{w}: {n} vs settle {settle}");
+            if (w.parameters().f1 - 0.4).abs() > 1e-12 {
+                continue;
+            }
             let r_hp = (-2.0 * PI * 0.4 * std::f64::consts::FRAC_1_SQRT_2 / fs).exp();
             let by_hand = 1.5 * (1e-18f64).ln() / r_hp.ln();
             // The slowest pole is the high-pass one (bilinear warping moves it by < 1e-6).

@@ -204,6 +204,42 @@ const BLOCK: usize = 128;
 
 const _: () = assert!(LANES == 4, "the kernel reads four lanes");
 
+/// One step of the cascade in every lane: input `x`, state `s` (section,
+/// `[s0, s1]` or for the low-pass `[w1, w2]`, lane); returns the output.
+#[inline(always)]
+fn cascade<A: Arith, const R: usize>(
+    c: &Coefs,
+    sec: &[Section; R],
+    s: &mut [[V; 2]; 4],
+    x: V,
+) -> V {
+    let (hp, [a1, a2]) = (c.hp, c.lp);
+    let (na1, na2) = (-a1, -a2);
+    let mut y = x;
+    for l in 0..LANES {
+        // High-pass (gain included), state-space TDF-II.
+        let (u, s0, s1) = (y[l], s[0][0][l], s[0][1][l]);
+        let h = A::fma(hp.b0, u, s0);
+        s[0][0][l] = A::fma(hp.na1, s0, A::fma(hp.c1, u, s1));
+        s[0][1][l] = A::fma(hp.na2, s0, hp.c2 * u);
+        // Low-pass, direct form II.
+        let (w1, w2) = (s[1][0][l], s[1][1][l]);
+        let w = A::fma(na1, w1, A::fma(na2, w2, h));
+        y[l] = (w + w2) + (w1 + w1);
+        s[1][0][l] = w;
+        s[1][1][l] = w1;
+    }
+    for (k, q) in sec.iter().enumerate() {
+        for l in 0..LANES {
+            let (u, s0, s1) = (y[l], s[2 + k][0][l], s[2 + k][1][l]);
+            y[l] = A::fma(q.b0, u, s0);
+            s[2 + k][0][l] = A::fma(q.na1, s0, A::fma(q.c1, u, s1));
+            s[2 + k][1][l] = A::fma(q.na2, s0, q.c2 * u);
+        }
+    }
+    y
+}
+
 /// Steps `t0..t0 + ring.len()` of every lane: lane `l` reads `x[l·m + t]`;
 /// `ring` holds the rows of squares that these steps replace. Per block of
 /// steps, the cascade runs first (its eight states stay in registers), then
@@ -222,8 +258,6 @@ fn steps<A: Arith, const R: usize>(
     let n = ring.len();
     let lane = |l: usize| &x[l * m + t0..l * m + t0 + n];
     let (x0, x1, x2, x3) = (lane(0), lane(1), lane(2), lane(3));
-    let (hp, [a1, a2]) = (c.hp, c.lp);
-    let (na1, na2) = (-a1, -a2);
     let sec: [Section; R] = std::array::from_fn(|k| c.sections[k]);
     let (keep, keep2) = (c.keep, c.keep * c.keep);
     let mut s = st.filt;
@@ -239,29 +273,7 @@ fn steps<A: Arith, const R: usize>(
             .zip(&x2[r.clone()])
             .zip(&x3[r]);
         for (o, (((p, q), u), v)) in out.iter_mut().zip(xs) {
-            let mut y: V = [*p, *q, *u, *v];
-            for l in 0..LANES {
-                // High-pass (gain included), state-space TDF-II.
-                let (u, s0, s1) = (y[l], s[0][0][l], s[0][1][l]);
-                let h = A::fma(hp.b0, u, s0);
-                s[0][0][l] = A::fma(hp.na1, s0, A::fma(hp.c1, u, s1));
-                s[0][1][l] = A::fma(hp.na2, s0, hp.c2 * u);
-                // Low-pass, direct form II.
-                let (w1, w2) = (s[1][0][l], s[1][1][l]);
-                let w = A::fma(na1, w1, A::fma(na2, w2, h));
-                y[l] = (w + w2) + (w1 + w1);
-                s[1][0][l] = w;
-                s[1][1][l] = w1;
-            }
-            for (k, q) in sec.iter().enumerate() {
-                for l in 0..LANES {
-                    let (u, s0, s1) = (y[l], s[2 + k][0][l], s[2 + k][1][l]);
-                    y[l] = A::fma(q.b0, u, s0);
-                    s[2 + k][0][l] = A::fma(q.na1, s0, A::fma(q.c1, u, s1));
-                    s[2 + k][1][l] = A::fma(q.na2, s0, q.c2 * u);
-                }
-            }
-            *o = y;
+            *o = cascade::<A, R>(c, &sec, &mut s, [*p, *q, *u, *v]);
         }
         let len = rows.len();
         let (pairs, last) = rows.split_at_mut(len - len % 2);
@@ -374,6 +386,123 @@ pub(crate) fn advance(c: &Coefs, st: &mut Lanes, r: Run<'_>, ring: &mut [V]) {
     steps_any::<Plain>(c, st, r, ring);
 }
 
+/// Filter only: lane `l` reads `x[l·m + t]` for `t` in `0..w + m`; lane 0
+/// writes every output (`out[t]`), the others only after their warm-up of
+/// `w` steps (`out[l·m + t]`, `t ≥ w`), so that `out[..w + 4m]` is written
+/// once. Lane 0 starts from the state `s`, the others from rest.
+#[inline(always)]
+fn filter_steps<A: Arith, const R: usize>(
+    c: &Coefs,
+    s: &mut [[V; 2]; 4],
+    x: &[f64],
+    out: &mut [f64],
+    w: usize,
+    m: usize,
+) {
+    let sec: [Section; R] = std::array::from_fn(|k| c.sections[k]);
+    let lane = |l: usize| &x[l * m..l * m + w + m];
+    let (x0, x1, x2, x3) = (lane(0), lane(1), lane(2), lane(3));
+    let (o0, rest) = out.split_at_mut(w + m);
+    let (o1, rest) = rest.split_at_mut(m);
+    let (o2, o3) = rest.split_at_mut(m);
+    let o3 = &mut o3[..m];
+    let (o0w, o0m) = o0.split_at_mut(w);
+    let warm = x0[..w].iter().zip(&x1[..w]).zip(&x2[..w]).zip(&x3[..w]);
+    for (o, (((p, q), u), v)) in o0w.iter_mut().zip(warm) {
+        *o = cascade::<A, R>(c, &sec, s, [*p, *q, *u, *v])[0];
+    }
+    let main = x0[w..].iter().zip(&x1[w..]).zip(&x2[w..]).zip(&x3[w..]);
+    let outs = o0m
+        .iter_mut()
+        .zip(o1.iter_mut())
+        .zip(o2.iter_mut())
+        .zip(o3.iter_mut());
+    for ((((a, b), e), f), (((p, q), u), v)) in outs.zip(main) {
+        let y = cascade::<A, R>(c, &sec, s, [*p, *q, *u, *v]);
+        *a = y[0];
+        *b = y[1];
+        *e = y[2];
+        *f = y[3];
+    }
+}
+
+#[inline(always)]
+fn filter_any<A: Arith>(
+    c: &Coefs,
+    s: &mut [[V; 2]; 4],
+    x: &[f64],
+    out: &mut [f64],
+    w: usize,
+    m: usize,
+) {
+    match c.rest {
+        0 => filter_steps::<A, 0>(c, s, x, out, w, m),
+        1 => filter_steps::<A, 1>(c, s, x, out, w, m),
+        _ => filter_steps::<A, 2>(c, s, x, out, w, m),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+struct FilterFma<'a> {
+    c: &'a Coefs,
+    s: &'a mut [[V; 2]; 4],
+    x: &'a [f64],
+    out: &'a mut [f64],
+    w: usize,
+    m: usize,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl pulp::NullaryFnOnce for FilterFma<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn call(self) {
+        filter_any::<Fused>(self.c, self.s, self.x, self.out, self.w, self.m);
+    }
+}
+
+/// Filters `x[..w + 4m]` into `out` in four lanes (see [`filter_steps`]),
+/// with AVX2 and FMA where the processor has them.
+///
+/// # Panics
+/// If `x` or `out` is shorter than `w + 4m`.
+pub(crate) fn filter_lanes(
+    c: &Coefs,
+    s: &mut [[V; 2]; 4],
+    x: &[f64],
+    out: &mut [f64],
+    w: usize,
+    m: usize,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v3) = pulp::x86::V3::try_new() {
+        v3.vectorize(FilterFma { c, s, x, out, w, m });
+        return;
+    }
+    filter_any::<Plain>(c, s, x, out, w, m);
+}
+
+/// Lane states with lane 0 at the cascade state `state` (TDF-II, section,
+/// `[s0, s1]`) and the others at rest.
+pub(crate) fn lanes_from_state(c: &Coefs, state: &[[f64; 2]; 4]) -> [[V; 2]; 4] {
+    let mut f = [[[0.0; LANES]; 2]; 4];
+    for (k, sec) in state.iter().enumerate() {
+        let v = if k == 1 { c.lp_from_tdf2(*sec) } else { *sec };
+        f[k][0][0] = v[0];
+        f[k][1][0] = v[1];
+    }
+    f
+}
+
+/// The cascade state (TDF-II) of lane `l`.
+pub(crate) fn state_of_lane(c: &Coefs, f: &[[V; 2]; 4], l: usize) -> [[f64; 2]; 4] {
+    std::array::from_fn(|k| {
+        let v = [f[k][0][l], f[k][1][l]];
+        if k == 1 { c.lp_to_tdf2(v) } else { v }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -479,6 +608,41 @@ mod tests {
                         "plain {plain} lane {l} {name}: {got} vs {want}"
                     );
                 }
+            }
+        }
+    }
+
+    /// The filter-only lanes, both kernels, against the serial recursion over
+    /// the whole signal: lanes after the first start from rest one settling
+    /// length early, so every output equals the serial one to rounding
+    /// (1e-10 of the output scale, as in `tests/weighting.rs`).
+    #[test]
+    fn filter_lanes_equal_the_serial_filter() {
+        let (w, fs) = (Weighting::Wk, 400.0);
+        let f = w.filter(fs).expect("rate");
+        let settle = f.settle_samples();
+        let m = settle / 2 + 17;
+        let n = settle + LANES * m;
+        let x: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % 1013) as f64 / 1013.0 - 0.5 + (i as f64 * 0.02).sin() + 0.4)
+            .collect();
+        let mut serial = w.filter(fs).expect("rate");
+        let want: Vec<f64> = x.iter().map(|&v| serial.process(v)).collect();
+        let scale = want.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let c = f.fused_coefs(0.0);
+        for plain in [true, false] {
+            let mut s = lanes_from_state(&c, &[[0.0; 2]; 4]);
+            let mut out = vec![f64::NAN; n];
+            if plain {
+                filter_any::<Plain>(&c, &mut s, &x, &mut out, settle, m);
+            } else {
+                filter_lanes(&c, &mut s, &x, &mut out, settle, m);
+            }
+            for (i, (g, e)) in out.iter().zip(&want).enumerate() {
+                assert!(
+                    (g - e).abs() <= 1e-10 * scale,
+                    "plain {plain} {i}: {g} vs {e}"
+                );
             }
         }
     }

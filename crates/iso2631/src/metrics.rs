@@ -177,15 +177,7 @@ impl Iso2631Meter {
         let state = filter.state_mut();
         let egain = self.exp_gain;
         let mut st = Lanes::zero();
-        for (k, sec) in state.iter().enumerate() {
-            let s = if k == 1 {
-                coefs.lp_from_tdf2(*sec)
-            } else {
-                *sec
-            };
-            st.filt[k][0][0] = s[0];
-            st.filt[k][1][0] = s[1];
-        }
+        st.filt = fused::lanes_from_state(&coefs, state);
         st.ms[0] = self.exp_ms / egain;
         st.wsum[0] = self.window_sum;
         st.peak[0] = self.peak * self.peak;
@@ -221,12 +213,7 @@ impl Iso2631Meter {
             t = end;
         }
         let last = LANES - 1;
-        for (k, sec) in state.iter_mut().enumerate() {
-            *sec = [st.filt[k][0][last], st.filt[k][1][last]];
-            if k == 1 {
-                *sec = coefs.lp_to_tdf2(*sec);
-            }
-        }
+        *state = fused::state_of_lane(&coefs, &st.filt, last);
         for (v, row) in self.ring.iter_mut().zip(&ring) {
             *v = row[last];
         }

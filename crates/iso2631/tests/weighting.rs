@@ -244,16 +244,18 @@ fn streaming_and_slice_filtering_agree() {
 
 #[test]
 fn long_slices_equal_sample_by_sample_filtering() {
-    // process_slice splits long slices in four lanes and corrects the later
-    // ones by the free response; it must equal the plain recursion to rounding.
-    // The lengths are long enough for the lanes (each stretch at least twice
-    // the settling length of the 0.4 Hz high-pass) and leave a tail.
+    // process_slice splits long slices in four lanes, the later ones started
+    // from rest one settling length early; it must equal the plain recursion
+    // to rounding. The lengths are long enough for the lanes (each stretch at
+    // least half the settling length of the slowest pole) and leave a tail.
     // Rounding in the 0.4 Hz high-pass is amplified by about 1/(1 − r)² ≈ 3·10⁵
     // (pole radius r at 1 kHz), so "rounding" here is 1e-10 of the signal scale.
     for (w, fs, n) in [
         (Weighting::Wk, 1000.0, 600_003usize),
         (Weighting::Wd, 250.0, 200_001),
         (Weighting::Wj, 500.0, 400_002),
+        (Weighting::Wf, 20.0, 40_001),
+        (Weighting::Wh, 4000.0, 100_003),
     ] {
         let x: Vec<f64> = (0..n)
             .map(|i| ((i * 7919) % 1013) as f64 / 1013.0 - 0.5 + (i as f64 * 0.003).sin())
