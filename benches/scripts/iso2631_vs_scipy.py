@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
 """Same work in scipy/numpy and in wbv-iso2631, in one run; prints the ratios.
 
-    python3 benches/scripts/iso2631_vs_scipy.py [--samples 10000000] [--fs 1000] [--weighting wk]
+    python3 benches/scripts/iso2631_vs_scipy.py [--samples 10000000] [--fs 1000] [--weighting wk] [--repeats 5]
 
 Work: (1) Wk weighting of N samples (scipy.signal.sosfilt with the sections
 wbv-iso2631 exports); (2) the whole ISO 2631-1 chain: weighting, a_w, VDV,
 peak, linear running r.m.s. (1 s) and its maximum (MTVV), exponential running
 r.m.s. (tau = 1 s) and its maximum, ratios; (3) ISO 2631-5:2004 S_ed of 1 h at
 160 Hz on x, y and z (x/y model with lfilter, z network as a per-step numpy
-recursion, peaks between zero crossings with numpy). Times are best of 3.
+recursion, peaks between zero crossings with numpy). Times are best of
+--repeats (default 5) on both sides, S_ed in Python best of --sed-repeats.
 The Rust side runs `cargo run --release --example iso2631_timing` on the same
 input files and times itself.
 """
@@ -99,6 +100,7 @@ def main():
     ap.add_argument("--samples", type=int, default=10_000_000)
     ap.add_argument("--fs", type=float, default=1000.0)
     ap.add_argument("--weighting", default="wk")
+    ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--sed-repeats", type=int, default=1)
     args = ap.parse_args()
 
@@ -120,15 +122,16 @@ def main():
         x.astype("<f8").tofile(fx)
         z160.astype("<f8").tofile(fz)
         rust = json.loads(subprocess.check_output(
-            cargo + ["time", args.weighting, str(args.fs), fx, fz, "3"], cwd=ROOT))
+            cargo + ["time", args.weighting, str(args.fs), fx, fz, str(args.repeats)], cwd=ROOT))
 
-    t_filt, y = best(3, lambda: sps.sosfilt(sos, x))
-    t_chain, py = best(3, lambda: chain(sos, x, args.fs))
+    t_filt, y = best(args.repeats, lambda: sps.sosfilt(sos, x))
+    t_chain, py = best(args.repeats, lambda: chain(sos, x, args.fs))
     with open(DATA) as f:
         ref = json.load(f)
     t_sed, ps = best(args.sed_repeats, lambda: sed(ref, z160, z160, z160, 8 * 3600.0))
 
-    print(f"signal: {n} samples at {args.fs} Hz, weighting {args.weighting}; S_ed: 1 h at 160 Hz")
+    print(f"signal: {n} samples at {args.fs} Hz, weighting {args.weighting}; S_ed: 1 h at 160 Hz; "
+          f"best of {args.repeats}; load average {os.getloadavg()[0]:.2f}")
     print(f"agreement: last weighted sample rel diff {abs(y[-1] - rust['last_weighted']) / abs(y[-1]):.1e}")
     for k in ["a_w", "vdv", "mtvv", "mtvv_exp", "peak"]:
         print(f"  {k:9s} scipy {py[k]:.9g}  rust {rust[k]:.9g}  rel {abs(py[k] - rust[k]) / py[k]:.1e}")

@@ -244,8 +244,8 @@ fn cascade<A: Arith, const R: usize>(
 /// `ring` holds the rows of squares that these steps replace. Per block of
 /// steps, the cascade runs first (its eight states stay in registers), then
 /// the accumulations over the block's outputs, two steps at a time so that
-/// each running sum and maximum advances once per pair (half the
-/// loop-carried latency).
+/// the running sums and maxima advance once per pair (half the loop-carried
+/// latency).
 #[inline(always)]
 fn steps<A: Arith, const R: usize>(
     c: &Coefs,
@@ -259,7 +259,7 @@ fn steps<A: Arith, const R: usize>(
     let lane = |l: usize| &x[l * m + t0..l * m + t0 + n];
     let (x0, x1, x2, x3) = (lane(0), lane(1), lane(2), lane(3));
     let sec: [Section; R] = std::array::from_fn(|k| c.sections[k]);
-    let (keep, keep2) = (c.keep, c.keep * c.keep);
+    let keep = c.keep;
     let mut s = st.filt;
     let (mut ms, mut wsum) = (st.ms, st.wsum);
     let (mut s2, mut s4, mut s4o, mut peak) = (st.s2, st.s4, [0.0; LANES], st.peak);
@@ -291,8 +291,11 @@ fn steps<A: Arith, const R: usize>(
                 let w1 = wsum[l] + d0;
                 wsum[l] += d0 + d1;
                 max_w[l] = max(max_w[l], max(w1, wsum[l]));
+                // One step at a time: this chain (4 cycles a step) is shorter
+                // than the loop's throughput, and pairing would cost a
+                // multiply-add more.
                 let m1 = A::fma(keep, ms[l], p2);
-                ms[l] = A::fma(keep2, ms[l], A::fma(keep, p2, q2));
+                ms[l] = A::fma(keep, m1, q2);
                 max_ms[l] = max(max_ms[l], max(m1, ms[l]));
             }
         }
