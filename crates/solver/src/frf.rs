@@ -8,8 +8,10 @@
 //! apparent mass is `F / (−ω² U)` and impedance `F / (iω U)`.
 
 use std::f64::consts::PI;
+use std::sync::OnceLock;
 
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 use wbv_mdof::System;
 
 use crate::band::{BandSystem, BandWork};
@@ -24,7 +26,8 @@ use crate::state::{
 /// modal sum is used: its rounding error is about `ε·cond ≈ 1e-10` at the limit.
 const CONDITION_LIMIT: f64 = 1e6;
 
-/// Largest relative reconstruction error `‖V Λ V⁻¹ − A‖ / ‖A‖` accepted.
+/// Largest relative reconstruction error accepted, in the bound
+/// `‖V Λ V⁻¹ − A‖₁ / ‖A‖₁ ≤ ‖A V − V Λ‖₁ ‖V⁻¹‖₁ / ‖A‖₁`.
 const RECONSTRUCTION_LIMIT: f64 = 1e-11;
 
 /// Per-frequency guard: when the modal terms cancel so much that the estimated
@@ -51,10 +54,16 @@ pub enum FrfMethod {
 /// sum of `2n` modal terms `residue / (iω − λ)`, summed per conjugate pair as
 /// one real second-order term and evaluated for blocks of frequencies at once.
 /// When the eigenvectors are poorly conditioned (`cond₁(V) > 1e6`, or the
-/// reconstruction of `A` is off by more than 1e-11) the planner falls back to a
+/// bound `‖A V − V Λ‖₁ ‖V⁻¹‖₁ / ‖A‖₁` on the reconstruction error of `A`
+/// exceeds 1e-11) the planner falls back to a
 /// direct solve per frequency, and it solves single frequencies directly where
 /// a first-order bound on the modal sum's rounding error exceeds 1e-11 of the
 /// result (the deep roll-off of long chains).
+///
+/// The modal sums run in the processor's widest vector instructions (chosen
+/// at run time); grids of 2048 frequencies or more are evaluated in pieces
+/// on rayon's thread pool (`RAYON_NUM_THREADS=1` keeps them on one thread),
+/// with the same result to the last bit as the serial loop.
 ///
 /// The direct solve is Gaussian elimination with partial pivoting of
 /// `K − ω² M + iω C` in band storage, after a reverse Cuthill–McKee reordering
@@ -88,8 +97,9 @@ pub struct FrequencyResponse {
     inp: DMatrix<C64>,
     /// Static influence `K⁻¹ Kb` (n × nb).
     influence: DMatrix<f64>,
-    /// The direct solve in band storage (reference and fallback).
-    band: BandSystem,
+    /// The direct solve in band storage (reference and fallback), built on
+    /// first use.
+    band: OnceLock<BandSystem>,
 }
 
 /// Numerator `p0 + iω p1 + (iω)² p2` of each modal term.
@@ -97,6 +107,23 @@ struct Residues {
     p0: Vec<C64>,
     p1: Vec<C64>,
     p2: Vec<C64>,
+}
+
+/// Grids of at least this many frequencies are evaluated in parallel, in
+/// pieces of [`PARALLEL_PIECE`] (below it the thread hand-off costs more than
+/// it saves).
+const PARALLEL_MIN_FREQS: usize = 2048;
+
+/// Frequencies per parallel piece.
+const PARALLEL_PIECE: usize = 1024;
+
+/// One response request, shared by the pieces of a parallel evaluation.
+struct Job<'a> {
+    b: usize,
+    quantity: &'a Quantity,
+    rigid: bool,
+    terms: Option<&'a ModalTerms>,
+    input: &'a str,
 }
 
 /// What a response divides the base force by, or which DoFs it reads.
@@ -128,7 +155,7 @@ impl FrequencyResponse {
             out: DMatrix::zeros(n, 0),
             inp: DMatrix::zeros(0, n),
             influence: influence.clone(),
-            band: BandSystem::new(sys),
+            band: OnceLock::new(),
         };
         let Ok((lambdas, mut v)) = eigen(&state.a) else {
             return Ok(direct);
@@ -143,9 +170,14 @@ impl FrequencyResponse {
             return Ok(direct);
         };
         let condition = norm1(&v) * norm1(&w);
-        let ac = state.a.map(|x| C64::new(x, 0.0));
-        let lam = DMatrix::from_diagonal(&DVector::from_vec(lambdas.clone()));
-        let reconstruction = (&v * lam * &w - &ac).norm() / ac.norm();
+        // ‖V Λ V⁻¹ − A‖ = ‖(V Λ − A V) V⁻¹‖ ≤ ‖A V − V Λ‖ ‖V⁻¹‖: the
+        // eigenpair residual (two real products) bounds the reconstruction.
+        let av_re = &state.a * v.map(|z| z.re);
+        let av_im = &state.a * v.map(|z| z.im);
+        let residual = DMatrix::from_fn(v.nrows(), v.ncols(), |i, k| {
+            C64::new(av_re[(i, k)], av_im[(i, k)]) - v[(i, k)] * lambdas[k]
+        });
+        let reconstruction = norm1(&residual) * norm1(&w) / norm1_real(&state.a);
         if !(condition <= CONDITION_LIMIT && reconstruction <= RECONSTRUCTION_LIMIT) {
             return Ok(FrequencyResponse {
                 condition,
@@ -179,7 +211,7 @@ impl FrequencyResponse {
             out: DMatrix::zeros(n, 0),
             inp: DMatrix::zeros(0, n),
             influence: static_influence(sys)?,
-            band: BandSystem::new(sys),
+            band: OnceLock::new(),
         })
     }
 
@@ -292,7 +324,38 @@ impl FrequencyResponse {
             }
             FrfMethod::Direct => None,
         };
-        let mut result = Vec::with_capacity(freqs_hz.len());
+        let mut result = vec![C64::new(0.0, 0.0); freqs_hz.len()];
+        let job = Job {
+            b,
+            quantity,
+            rigid,
+            terms: terms.as_ref(),
+            input,
+        };
+        if freqs_hz.len() >= PARALLEL_MIN_FREQS {
+            // Pieces in parallel; the first error in frequency order wins,
+            // as in the serial loop.
+            let outcomes: Vec<Result<()>> = freqs_hz
+                .par_chunks(PARALLEL_PIECE)
+                .zip(result.par_chunks_mut(PARALLEL_PIECE))
+                .map(|(freqs, out)| self.evaluate_into(&job, freqs, out))
+                .collect();
+            outcomes.into_iter().collect::<Result<()>>()?;
+        } else {
+            self.evaluate_into(&job, freqs_hz, &mut result)?;
+        }
+        Ok(result)
+    }
+
+    /// The response of `job` at `freqs_hz` into `out` (same length).
+    fn evaluate_into(&self, job: &Job<'_>, freqs_hz: &[f64], out: &mut [C64]) -> Result<()> {
+        let Job {
+            b,
+            quantity,
+            rigid,
+            terms,
+            input,
+        } = *job;
         let mut work: Option<BandWork> = None;
         let mut omegas = [0.0; BLOCK];
         let mut sums = [C64::new(0.0, 0.0); BLOCK];
@@ -303,13 +366,13 @@ impl FrequencyResponse {
             self.sys.base_stiffness[(b, b)],
             self.sys.base_damping[(b, b)],
         );
-        for block in freqs_hz.chunks(BLOCK) {
+        for (block, result) in freqs_hz.chunks(BLOCK).zip(out.chunks_mut(BLOCK)) {
             let len = block.len();
             let omegas = &mut omegas[..len];
             for (w, f) in omegas.iter_mut().zip(block) {
                 *w = 2.0 * PI * f;
             }
-            let all_trusted = match &terms {
+            let all_trusted = match terms {
                 Some(t) => t.evaluate_block(
                     omegas,
                     f64::EPSILON * self.condition,
@@ -319,20 +382,19 @@ impl FrequencyResponse {
                 ),
                 None => false,
             };
-            let start = result.len();
             // The modal values first, as the quantity asks (the untrusted
             // and the 0 Hz ones are replaced below).
             match quantity {
-                Quantity::Displacement { .. } => result.extend_from_slice(&sums[..len]),
-                _ if rigid => result.extend_from_slice(&sums[..len]),
-                _ => result.extend(
-                    sums.iter()
-                        .zip(omegas.iter())
-                        .map(|(&sum, &w)| (C64::new(kbb, w * cbb) - sum) / (-w * w)),
-                ),
+                Quantity::Displacement { .. } => result.copy_from_slice(&sums[..len]),
+                _ if rigid => result.copy_from_slice(&sums[..len]),
+                _ => {
+                    for ((v, &sum), &w) in result.iter_mut().zip(&sums).zip(omegas.iter()) {
+                        *v = (C64::new(kbb, w * cbb) - sum) / (-w * w);
+                    }
+                }
             }
             if matches!(quantity, Quantity::Impedance) {
-                for (v, &w) in result[start..].iter_mut().zip(omegas.iter()) {
+                for (v, &w) in result.iter_mut().zip(omegas.iter()) {
                     *v *= C64::new(0.0, w);
                 }
             }
@@ -343,7 +405,7 @@ impl FrequencyResponse {
             for i in 0..len {
                 let (f, omega) = (block[i], omegas[i]);
                 if f == 0.0 {
-                    result[start + i] = self.at_zero(b, quantity, rigid, input)?;
+                    result[i] = self.at_zero(b, quantity, rigid, input)?;
                     continue;
                 }
                 let v = match trust[i] {
@@ -352,18 +414,19 @@ impl FrequencyResponse {
                         return Err(Error::UndampedResonance { frequency_hz: f });
                     }
                     Trust::Cancelled => {
-                        let work = work.get_or_insert_with(|| self.band.work());
-                        direct_value(&self.sys, &self.band, work, b, quantity, omega, f)?
+                        let band = self.band.get_or_init(|| BandSystem::new(&self.sys));
+                        let work = work.get_or_insert_with(|| band.work());
+                        direct_value(&self.sys, band, work, b, quantity, omega, f)?
                     }
                 };
-                result[start + i] = if matches!(quantity, Quantity::Impedance) {
+                result[i] = if matches!(quantity, Quantity::Impedance) {
                     v * C64::new(0.0, omega)
                 } else {
                     v
                 };
             }
         }
-        Ok(result)
+        Ok(())
     }
 
     fn at_zero(&self, b: usize, quantity: &Quantity, rigid: bool, input: &str) -> Result<C64> {
@@ -447,6 +510,12 @@ pub(crate) fn is_rigid(sys: &System, influence: &DMatrix<f64>, b: usize) -> bool
     k_rel <= RIGID_TOLERANCE
         && c_rel <= RIGID_TOLERANCE
         && damping_residual(sys, influence, b) <= RIGID_TOLERANCE
+}
+
+fn norm1_real(a: &DMatrix<f64>) -> f64 {
+    a.column_iter()
+        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 fn norm1(a: &DMatrix<C64>) -> f64 {

@@ -45,6 +45,10 @@ const SAFE: f64 = 1e70;
 /// and `res`, which scales `C² + D²` to `|s − λ|² / |λ|²` for the resonance
 /// test (exactly for a single eigenvalue; for a pair the nearer member
 /// dominates `|D|² = |s − λ|² |s − λ̄|² ≈ |s − λ|² · 4|λ|²`).
+///
+/// `C² + D²` is the product of `|iω − μ|² ≥ (Re λ)²` over the term's
+/// eigenvalues `μ` (`power` of them: 2 for a pair, 1 for a single), so
+/// `floor = (Re λ)^(2·power) ≤ C² + D² ≤ (|λ| + ω)^(2·power)`.
 #[derive(Debug, Clone, Copy)]
 struct Term {
     a: [f64; 3],
@@ -55,9 +59,25 @@ struct Term {
     d1: f64,
     e: [f64; 4],
     res: f64,
+    floor: f64,
+    modulus: f64,
+    power: i32,
 }
 
 impl Term {
+    /// The upper bound of `C² + D²` for `0 ≤ ω ≤ w_max`.
+    fn ceiling(&self, w_max: f64) -> f64 {
+        (self.modulus + w_max).powi(2 * self.power)
+    }
+
+    /// Whether `|s − λ|² ≤ RESONANCE |λ|²` can happen at some `ω` (also when
+    /// the bound is NaN).
+    fn can_resonate(&self) -> bool {
+        (self.floor * self.res)
+            .partial_cmp(&RESONANCE)
+            .is_none_or(|o| o.is_le())
+    }
+
     /// The pair of `λ` (positive imaginary part) and `λ̄` with numerators
     /// `p = [p0, p1, p2]` at `λ`.
     fn pair(lambda: C64, p: [C64; 3]) -> Self {
@@ -86,6 +106,9 @@ impl Term {
                 2.0 * a[2],
             ],
             res: 1.0 / (4.0 * q0 * q0),
+            floor: lambda.re.powi(4),
+            modulus: l,
+            power: 2,
         }
     }
 
@@ -101,6 +124,9 @@ impl Term {
             d1: 1.0,
             e: [p[0].norm(), p[1].norm(), p[2].norm(), 0.0],
             res: 1.0 / lambda.norm_sqr(),
+            floor: lambda.re * lambda.re,
+            modulus: lambda.norm(),
+            power: 1,
         }
     }
 }
@@ -109,6 +135,10 @@ impl Term {
 #[derive(Debug, Clone)]
 pub(crate) struct ModalTerms {
     terms: Vec<Term>,
+    /// Whether every denominator is at least `1/SAFE` at every frequency.
+    floors_safe: bool,
+    /// Whether some term can meet the resonance test.
+    resonant: bool,
     arch: pulp::Arch,
 }
 
@@ -188,6 +218,8 @@ impl ModalTerms {
             }
         }
         ModalTerms {
+            floors_safe: terms.iter().all(|t| t.floor >= 1.0 / SAFE),
+            resonant: terms.iter().any(Term::can_resonate),
             terms,
             arch: pulp::Arch::new(),
         }
@@ -227,15 +259,8 @@ impl ModalTerms {
         let mut sums = [C64::new(0.0, 0.0); BLOCK];
         let mut trust = [Trust::Value; BLOCK];
         for w in omegas.chunks(BLOCK) {
-            let op = BlockSums {
-                terms: &self.terms,
-                omegas: w,
-                scale: self.terms.len() as f64 * eps_cond * eps_cond,
-                limit2: limit * limit,
-                sums: &mut sums,
-                trust: &mut trust,
-            };
-            block_sums(simd, op);
+            let op = self.block_op(w, eps_cond, limit, &mut sums, &mut trust);
+            pulp::WithSimd::with_simd(op, simd);
             out.extend(modal_values(&sums, &trust, w.len()));
         }
         out
@@ -253,17 +278,38 @@ impl ModalTerms {
         sums: &mut [C64; BLOCK],
         trust: &mut [Trust; BLOCK],
     ) -> bool {
-        let len = omegas.len();
-        assert!(len <= BLOCK, "at most {BLOCK} frequencies per block");
+        let op = self.block_op(omegas, eps_cond, limit, sums, trust);
         // Compiled for the best instruction set the processor offers.
-        self.arch.dispatch(BlockSums {
+        self.arch.dispatch(op)
+    }
+
+    /// The work of [`ModalTerms::evaluate_block`], for any instruction set.
+    fn block_op<'a>(
+        &'a self,
+        omegas: &'a [f64],
+        eps_cond: f64,
+        limit: f64,
+        sums: &'a mut [C64; BLOCK],
+        trust: &'a mut [Trust; BLOCK],
+    ) -> BlockSums<'a> {
+        assert!(
+            omegas.len() <= BLOCK,
+            "at most {BLOCK} frequencies per block"
+        );
+        // Every denominator of the block provably in [1/SAFE, SAFE]: the
+        // per-frequency range check is not needed.
+        let w_max = omegas.iter().fold(0.0, |m: f64, &w| m.max(w));
+        let proven = self.floors_safe && self.terms.iter().all(|t| t.ceiling(w_max) <= SAFE);
+        BlockSums {
             terms: &self.terms,
             omegas,
             scale: self.terms.len() as f64 * eps_cond * eps_cond,
             limit2: limit * limit,
+            checked: !proven,
+            resonant: self.resonant,
             sums,
             trust,
-        })
+        }
     }
 }
 
@@ -274,6 +320,10 @@ struct BlockSums<'a> {
     omegas: &'a [f64],
     scale: f64,
     limit2: f64,
+    /// Whether each frequency's denominators must be range-checked.
+    checked: bool,
+    /// Whether the resonance test is needed.
+    resonant: bool,
     sums: &'a mut [C64; BLOCK],
     trust: &'a mut [Trust; BLOCK],
 }
@@ -283,7 +333,12 @@ impl pulp::WithSimd for BlockSums<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) -> bool {
-        block_sums(simd, self)
+        match (self.checked, self.resonant) {
+            (false, false) => block_sums::<S, false, false>(simd, self),
+            (false, true) => block_sums::<S, false, true>(simd, self),
+            (true, false) => block_sums::<S, true, false>(simd, self),
+            (true, true) => block_sums::<S, true, true>(simd, self),
+        }
     }
 }
 
@@ -301,9 +356,13 @@ struct BlockArrays {
 
 /// The sums of one block, a vector of frequencies at a time (8 with
 /// AVX-512, 4 with AVX2, 1 in the scalar fallback); whether every one is
-/// trusted.
+/// trusted. `CHECKED` tracks each frequency's denominator range, `NEAR` its
+/// nearest approach to an eigenvalue (otherwise both are known to pass).
 #[inline(always)]
-fn block_sums<S: pulp::Simd>(simd: S, op: BlockSums<'_>) -> bool {
+fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
+    simd: S,
+    op: BlockSums<'_>,
+) -> bool {
     let BlockSums {
         terms,
         omegas,
@@ -311,6 +370,7 @@ fn block_sums<S: pulp::Simd>(simd: S, op: BlockSums<'_>) -> bool {
         limit2,
         sums,
         trust,
+        ..
     } = op;
     let len = omegas.len();
     let mut padded = [0.0; BLOCK];
@@ -319,9 +379,9 @@ fn block_sums<S: pulp::Simd>(simd: S, op: BlockSums<'_>) -> bool {
         sr: [0.0; BLOCK],
         si: [0.0; BLOCK],
         err: [0.0; BLOCK],
-        near: [0.0; BLOCK],
-        lo: [0.0; BLOCK],
-        hi: [0.0; BLOCK],
+        near: [f64::INFINITY; BLOCK],
+        lo: [1.0; BLOCK],
+        hi: [1.0; BLOCK],
     };
     {
         let (w_v, _) = S::as_simd_f64s(&padded);
@@ -333,13 +393,17 @@ fn block_sums<S: pulp::Simd>(simd: S, op: BlockSums<'_>) -> bool {
         let (hi_v, _) = S::as_mut_simd_f64s(&mut out.hi);
         let chunks = len.div_ceil(S::F64_LANES);
         for c in 0..chunks {
-            let acc = chunk_sums(simd, terms, w_v[c]);
+            let acc = chunk_sums::<S, CHECKED, NEAR>(simd, terms, w_v[c]);
             sr_v[c] = acc.sr;
             si_v[c] = acc.si;
             err_v[c] = acc.err;
-            near_v[c] = acc.near;
-            lo_v[c] = acc.lo;
-            hi_v[c] = acc.hi;
+            if NEAR {
+                near_v[c] = acc.near;
+            }
+            if CHECKED {
+                lo_v[c] = acc.lo;
+                hi_v[c] = acc.hi;
+            }
         }
     }
     // Branch-free, so that it vectorizes; the verdicts only when needed.
@@ -383,27 +447,33 @@ struct LaneSums<V> {
     hi: V,
 }
 
-/// `C² + D²` of term `t` at `ω = w`, `w2 = ω²`.
+/// `(C, D, C² + D²)` of term `t` at `ω = w`, `w2 = ω²`.
 #[inline(always)]
-fn denominator<S: pulp::Simd>(simd: S, t: &Term, w: S::f64s, w2: S::f64s) -> S::f64s {
+fn denominator<S: pulp::Simd>(simd: S, t: &Term, w: S::f64s, w2: S::f64s) -> [S::f64s; 3] {
     let dre = simd.mul_add_f64s(simd.splat_f64s(t.c2), w2, simd.splat_f64s(t.c0));
     let dim = simd.mul_add_f64s(simd.splat_f64s(t.d1), w, simd.splat_f64s(t.d0));
-    simd.mul_add_f64s(dre, dre, simd.mul_f64s(dim, dim))
+    [
+        dre,
+        dim,
+        simd.mul_add_f64s(dre, dre, simd.mul_f64s(dim, dim)),
+    ]
 }
 
-/// `((c3 ω + c2) ω + c1) ω + c0`.
+/// `Σ c_k ω^k` by Horner's rule.
 #[inline(always)]
-fn cubic<S: pulp::Simd>(simd: S, c: [f64; 4], w: S::f64s) -> S::f64s {
-    let v = simd.mul_add_f64s(simd.splat_f64s(c[3]), w, simd.splat_f64s(c[2]));
-    let v = simd.mul_add_f64s(v, w, simd.splat_f64s(c[1]));
-    simd.mul_add_f64s(v, w, simd.splat_f64s(c[0]))
+fn poly<S: pulp::Simd, const N: usize>(simd: S, c: [f64; N], w: S::f64s) -> S::f64s {
+    let mut v = simd.splat_f64s(c[N - 1]);
+    for k in (0..N - 1).rev() {
+        v = simd.mul_add_f64s(v, w, simd.splat_f64s(c[k]));
+    }
+    v
 }
 
 impl<V: Copy> LaneSums<V> {
     /// Adds the `N` terms of `group` (`N ≥ 1`), their denominators inverted
     /// with one division.
     #[inline(always)]
-    fn add_group<S: pulp::Simd<f64s = V>, const N: usize>(
+    fn add_group<S: pulp::Simd<f64s = V>, const CHECKED: bool, const NEAR: bool, const N: usize>(
         &mut self,
         simd: S,
         group: &[Term],
@@ -412,73 +482,85 @@ impl<V: Copy> LaneSums<V> {
     ) {
         let one = simd.splat_f64s(1.0);
         // (Loops, not closures: a closure would lose the target features.)
-        let mut d = [one; N];
+        let mut d = [[one; 3]; N];
         for g in 0..N {
             d[g] = denominator(simd, &group[g], w, w2);
         }
         let mut prefix = [one; N];
         for g in 1..N {
-            prefix[g] = simd.mul_f64s(prefix[g - 1], d[g - 1]);
+            prefix[g] = simd.mul_f64s(prefix[g - 1], d[g - 1][2]);
         }
-        let mut r = simd.div_f64s(one, simd.mul_f64s(prefix[N - 1], d[N - 1]));
+        let mut r = simd.div_f64s(one, simd.mul_f64s(prefix[N - 1], d[N - 1][2]));
         for g in (0..N).rev() {
             let inv = simd.mul_f64s(r, prefix[g]);
-            r = simd.mul_f64s(r, d[g]);
-            self.add(simd, &group[g], w, w2, d[g], inv);
+            r = simd.mul_f64s(r, d[g][2]);
+            self.add::<S, CHECKED, NEAR>(simd, &group[g], w, d[g], inv);
         }
     }
 
-    /// Adds term `t` at `ω = w` (`w2 = ω²`) with denominator `d = C² + D²`
-    /// and `inv = 1/d`.
+    /// Adds term `t` at `ω = w` with denominator `[C, D, C² + D²]` and
+    /// `inv = 1/(C² + D²)`.
     #[inline(always)]
-    fn add<S: pulp::Simd<f64s = V>>(&mut self, simd: S, t: &Term, w: V, w2: V, d: V, inv: V) {
-        let dre = simd.mul_add_f64s(simd.splat_f64s(t.c2), w2, simd.splat_f64s(t.c0));
-        let dim = simd.mul_add_f64s(simd.splat_f64s(t.d1), w, simd.splat_f64s(t.d0));
-        let nre = cubic(simd, [t.a[0], t.a[1], t.a[2], 0.0], w);
-        let nim = cubic(simd, t.b, w);
-        let e = cubic(simd, t.e, w);
+    fn add<S: pulp::Simd<f64s = V>, const CHECKED: bool, const NEAR: bool>(
+        &mut self,
+        simd: S,
+        t: &Term,
+        w: V,
+        [dre, dim, d]: [V; 3],
+        inv: V,
+    ) {
+        let nre = poly(simd, t.a, w);
+        let nim = poly(simd, t.b, w);
+        let e = poly(simd, t.e, w);
         let re = simd.mul_add_f64s(nre, dre, simd.mul_f64s(nim, dim));
         let im = simd.mul_add_f64s(nim, dre, simd.neg_f64s(simd.mul_f64s(nre, dim)));
         self.sr = simd.mul_add_f64s(re, inv, self.sr);
         self.si = simd.mul_add_f64s(im, inv, self.si);
         self.err = simd.mul_add_f64s(simd.mul_f64s(e, e), inv, self.err);
-        self.near = simd.min_f64s(simd.mul_f64s(d, simd.splat_f64s(t.res)), self.near);
-        self.lo = simd.min_f64s(d, self.lo);
-        self.hi = simd.max_f64s(d, self.hi);
+        if NEAR {
+            self.near = simd.min_f64s(simd.mul_f64s(d, simd.splat_f64s(t.res)), self.near);
+        }
+        if CHECKED {
+            self.lo = simd.min_f64s(d, self.lo);
+            self.hi = simd.max_f64s(d, self.hi);
+        }
     }
 }
 
 /// Every term's contribution at the frequencies `w` (rad/s), the terms in
-/// groups of [`GROUP`] whose denominators are inverted with one division:
-/// with prefix products `P_g = Π_{j < g} den_j`, `1/den_g = P_g / P_G ·
-/// Π_{j > g} den_j`, taken from the last term back.
+/// groups of [`GROUP`] (then 2, then 1) whose denominators are inverted with
+/// one division: with prefix products `P_g = Π_{j < g} den_j`,
+/// `1/den_g = P_g / P_N · Π_{j > g} den_j`, taken from the last term back.
 #[inline(always)]
-fn chunk_sums<S: pulp::Simd>(simd: S, terms: &[Term], w: S::f64s) -> LaneSums<S::f64s> {
+fn chunk_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
+    simd: S,
+    terms: &[Term],
+    w: S::f64s,
+) -> LaneSums<S::f64s> {
     let w2 = simd.mul_f64s(w, w);
     let zero = simd.splat_f64s(0.0);
-    let one = simd.splat_f64s(1.0);
+    let inf = simd.splat_f64s(f64::INFINITY);
     let mut acc = LaneSums {
         sr: zero,
         si: zero,
         err: zero,
-        near: simd.splat_f64s(f64::INFINITY),
-        lo: simd.splat_f64s(f64::INFINITY),
+        near: inf,
+        lo: inf,
         hi: zero,
     };
     let mut rest = terms;
     while rest.len() >= GROUP {
         let (group, tail) = rest.split_at(GROUP);
-        acc.add_group::<S, GROUP>(simd, group, w, w2);
+        acc.add_group::<S, CHECKED, NEAR, GROUP>(simd, group, w, w2);
         rest = tail;
     }
     if rest.len() >= 2 {
         let (group, tail) = rest.split_at(2);
-        acc.add_group::<S, 2>(simd, group, w, w2);
+        acc.add_group::<S, CHECKED, NEAR, 2>(simd, group, w, w2);
         rest = tail;
     }
-    for t in rest {
-        let d = denominator(simd, t, w, w2);
-        acc.add(simd, t, w, w2, d, simd.div_f64s(one, d));
+    if !rest.is_empty() {
+        acc.add_group::<S, CHECKED, NEAR, 1>(simd, rest, w, w2);
     }
     acc
 }

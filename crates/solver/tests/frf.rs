@@ -367,3 +367,53 @@ proptest! {
         }
     }
 }
+
+/// A grid long enough to be evaluated in parallel pieces gives, bit for bit,
+/// what the serial loop gives for its short slices, for every quantity, on
+/// every fixture and on a long chain whose roll-off falls back to the direct
+/// solve.
+#[test]
+fn parallel_pieces_equal_serial_slices() {
+    let freqs: Vec<f64> = (0..5000).map(|i| 0.01 * i as f64).collect();
+    let mut systems = fixtures();
+    systems.push(("chain(24)".into(), chain(24).assemble().unwrap()));
+    let (n_systems, mut compared) = (systems.len(), 0);
+    for (name, sys) in systems {
+        let frf = FrequencyResponse::new(&sys).unwrap();
+        let input = sys.base_labels[0].clone();
+        let output = sys.dof_labels[sys.n_dofs() - 1].clone();
+        type Eval<'a> = Box<dyn Fn(&[f64]) -> Result<Vec<Complex<f64>>, Error> + 'a>;
+        let quantities: [(&str, Eval); 3] = [
+            (
+                "transmissibility",
+                Box::new(|f| frf.transmissibility(&input, &output, f)),
+            ),
+            ("apparent mass", Box::new(|f| frf.apparent_mass(&input, f))),
+            ("impedance", Box::new(|f| frf.impedance(&input, f))),
+        ];
+        for (quantity, eval) in quantities {
+            let whole = match eval(&freqs) {
+                Ok(v) => v,
+                // Statically held bases have no apparent mass at 0 Hz.
+                Err(Error::StaticallyHeld { .. }) => continue,
+                Err(e) => panic!("{name} {quantity}: {e}"),
+            };
+            let pieces: Vec<Complex<f64>> =
+                freqs.chunks(1000).flat_map(|f| eval(f).unwrap()).collect();
+            assert_eq!(whole.len(), pieces.len());
+            compared += 1;
+            for (i, (a, b)) in whole.iter().zip(&pieces).enumerate() {
+                assert!(
+                    a.re.to_bits() == b.re.to_bits() && a.im.to_bits() == b.im.to_bits(),
+                    "{name} {quantity} at {} Hz: {a} vs {b}",
+                    freqs[i]
+                );
+            }
+        }
+    }
+    // Every transmissibility at least, and the base quantities of most.
+    assert!(
+        compared >= 2 * n_systems,
+        "{compared} of {n_systems} systems"
+    );
+}
