@@ -1,5 +1,5 @@
-//! The meter's path for long slices: weighting and every ISO 2631-1
-//! accumulation in one pass, over [`LANES`] stretches of the slice side by
+//! The long-slice paths: weighting (and, for the meter, every ISO 2631-1
+//! accumulation) in one pass over [`LANES`] stretches of the slice side by
 //! side.
 //!
 //! Stretch `l` reads `x[l·m + t]` for `t` in `0..W + m`. Stretch 0 starts
@@ -9,7 +9,9 @@
 //! response down by 10⁻¹⁸) plus that of the exponential mean square
 //! (`keep^k` down by 10⁻¹⁸, at least one window). After the warm-up the state
 //! of a stretch equals the true state to that level, so every sample is
-//! counted once with the true state's values, to rounding.
+//! counted once with the true state's values, to rounding. The filter-only
+//! path ([`filter_lanes`]) is the same with `W` = the filter's settling
+//! length.
 //!
 //! The lane arithmetic is plain arrays, vectorized by the compiler; on
 //! x86-64 with AVX2 and FMA (detected at run time) the same code is compiled

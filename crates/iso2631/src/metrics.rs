@@ -64,9 +64,10 @@ pub struct Iso2631Report {
 
 /// One-pass accumulator of every ISO 2631-1 metric: push samples (m/s²) in
 /// any number of calls, ask for the [`Iso2631Report`] at any time. Memory is
-/// one τ window of squares (τ·fs values), once a long slice has been pushed
-/// four more such windows (fused path) or a work buffer of at most 16 MiB,
-/// whatever the record length.
+/// one τ window of squares (τ·fs values), a buffer of pending samples (at
+/// most one fused-path length, 16 MiB; see [`Iso2631Meter::push_slice`]),
+/// and once a long slice has been pushed four more τ windows (fused path) or
+/// a work buffer of at most 16 MiB, whatever the record length.
 #[derive(Debug, Clone)]
 pub struct Iso2631Meter {
     filter: Option<WeightingFilter>,
@@ -91,6 +92,9 @@ pub struct Iso2631Meter {
     warm_up: usize,
     // Lane rings of the fused path (empty until it is taken).
     lane_ring: Vec<[f64; LANES]>,
+    // Samples pushed in short slices, kept until they fill a fused-path
+    // length (never more than that).
+    pending: Vec<f64>,
 }
 
 impl Iso2631Meter {
@@ -152,7 +156,32 @@ impl Iso2631Meter {
             work: Vec::new(),
             warm_up,
             lane_ring: Vec::new(),
+            pending: Vec::new(),
         }
+    }
+
+    /// Length up to which short pushes are collected before they are
+    /// consumed: the fused-path length, 0 (no collecting) when that exceeds
+    /// 2²¹ samples (16 MiB) or the meter has no weighting.
+    fn collect_up_to(&self) -> usize {
+        match self.fused_from() {
+            f if f <= 1 << 21 => f,
+            _ => 0,
+        }
+    }
+
+    /// A copy without the work buffers, its pending samples consumed.
+    fn settled(&self) -> Self {
+        let mut m = Iso2631Meter {
+            filter: self.filter.clone(),
+            ring: self.ring.clone(),
+            work: Vec::new(),
+            lane_ring: Vec::new(),
+            pending: Vec::new(),
+            ..*self
+        };
+        m.consume(&self.pending);
+        m
     }
 
     /// The slice length from which [`Iso2631Meter::push_slice`] takes the
@@ -227,7 +256,7 @@ impl Iso2631Meter {
         self.max_window_sum = st.max_w.iter().fold(0.0, |a, &b| f64::max(a, b));
         self.max_exp_ms = egain * st.max_ms.iter().fold(0.0, |a, &b| f64::max(a, b));
         self.n += used as u64;
-        self.push_slice(&samples[used..]);
+        self.consume(&samples[used..]);
     }
 
     /// Consumes samples (m/s²). Non-finite samples are the caller's to reject
@@ -245,13 +274,42 @@ impl Iso2631Meter {
     /// [`WeightingFilter::lane_chunk`] long are weighted in pieces of that
     /// length (a work buffer of at most 16 MiB, kept for later calls); short
     /// ones in pieces of 2048 samples on the stack.
+    ///
+    /// Slices shorter than the fused-path length are collected (copied into
+    /// a buffer of that length, at most 16 MiB) and consumed together once
+    /// they fill it, so that a stream pushed in small pieces, or sample by
+    /// sample, takes the fused path too; [`Iso2631Meter::report`] and
+    /// [`Iso2631Meter::samples`] count the collected samples.
     pub fn push_slice(&mut self, samples: &[f64]) {
+        let full = self.collect_up_to();
+        let mut rest = samples;
+        if !self.pending.is_empty() || rest.len() < full {
+            let take = (full - self.pending.len()).min(rest.len());
+            self.pending.extend_from_slice(&rest[..take]);
+            rest = &rest[take..];
+            if self.pending.len() < full {
+                return;
+            }
+            let buf = std::mem::take(&mut self.pending);
+            self.consume(&buf);
+            self.pending = buf;
+            self.pending.clear();
+        }
+        if rest.len() >= full {
+            self.consume(rest);
+        } else {
+            self.pending.extend_from_slice(rest);
+        }
+    }
+
+    /// Weights and accumulates `samples` now (see [`Iso2631Meter::push_slice`]).
+    fn consume(&mut self, samples: &[f64]) {
         const CHUNK: usize = 2048;
         if samples.len() >= self.fused_from() {
             // The fused path counts every window as full.
             let head = (self.ring.len() as u64).saturating_sub(self.n) as usize;
             if head > 0 {
-                self.push_slice(&samples[..head]);
+                self.consume(&samples[..head]);
             }
             return self.push_fused(&samples[head..]);
         }
@@ -382,14 +440,18 @@ impl Iso2631Meter {
 
     /// Number of samples consumed.
     pub fn samples(&self) -> u64 {
-        self.n
+        self.n + self.pending.len() as u64
     }
 
-    /// The metrics of everything consumed so far.
+    /// The metrics of everything pushed so far (collected samples are
+    /// consumed by a copy of the meter, which stays as it is).
     ///
     /// # Errors
     /// [`Error::EmptySignal`] before the first sample.
     pub fn report(&self) -> Result<Iso2631Report> {
+        if !self.pending.is_empty() {
+            return self.settled().report();
+        }
         if self.n == 0 {
             return Err(Error::EmptySignal { signal: "signal" });
         }
@@ -563,7 +625,9 @@ mod tests {
             for &v in &x {
                 serial.process(v);
             }
-            let next = m.filter.as_mut().expect("weighted").process(1.0);
+            // (Collected samples first: the last piece leaves some pending.)
+            let mut done = m.settled();
+            let next = done.filter.as_mut().expect("weighted").process(1.0);
             let scale = want[2];
             assert!((next - serial.process(1.0)).abs() < 1e-9 * scale, "{w}");
         }
@@ -584,5 +648,33 @@ mod tests {
         for (g, e) in [r.a_w, r.vdv, r.peak, r.mtvv, r.mtvv_exp].iter().zip(&want) {
             assert!((g / e - 1.0).abs() < 1e-9, "{g} vs {e}");
         }
+    }
+
+    /// A stream pushed sample by sample is collected into fused-path
+    /// lengths; reports in between (on a copy) and at the end give the naive
+    /// metrics of what was pushed so far (tolerance as above).
+    #[test]
+    fn sample_by_sample_pushes_are_collected() {
+        let (w, fs) = (Weighting::Wd, 250.0);
+        let mut m = Iso2631Meter::new(fs, w).expect("rate");
+        let full = m.collect_up_to();
+        assert!(full > 0 && full == m.fused_from());
+        let x = signal(2 * full + 1234, fs);
+        let check = |m: &Iso2631Meter, upto: usize| {
+            assert_eq!(m.samples(), upto as u64);
+            let r = m.report().expect("samples");
+            let want = naive(w, fs, &x[..upto]);
+            for (g, e) in [r.a_w, r.vdv, r.peak, r.mtvv, r.mtvv_exp].iter().zip(&want) {
+                assert!((g / e - 1.0).abs() < 1e-10, "{upto}: {g} vs {e}");
+            }
+        };
+        for (i, &v) in x.iter().enumerate() {
+            m.push(v);
+            if i + 1 == full / 2 || i + 1 == full + 77 {
+                check(&m, i + 1);
+            }
+        }
+        assert!(m.pending.len() < full);
+        check(&m, x.len());
     }
 }
