@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use wbv_mdof::System;
 
-use crate::band::{BandSystem, BandWork};
+use crate::band::{BandSystem, BandWork, LANE_BATCH, LaneWork};
 use crate::error::{Error, Result, check_freqs, input_index, output_index};
 use crate::modal_sum::{BLOCK, ModalTerms, Trust};
 use crate::state::{
@@ -68,7 +68,9 @@ pub enum FrfMethod {
 /// The direct solve is Gaussian elimination with partial pivoting of
 /// `K − ω² M + iω C` in band storage, after a reverse Cuthill–McKee reordering
 /// of the DoFs: `O(n b²)` per frequency for half-bandwidth `b` (1 for a chain),
-/// with the pivots dense partial pivoting would choose.
+/// with the pivots dense partial pivoting would choose. The planner solves the
+/// frequencies it sends to the direct method several at a time, one per lane
+/// of the vector registers, each with its own row interchanges.
 ///
 /// ```
 /// use wbv_mdof::{Base, Body, Dof, Element, Model};
@@ -100,6 +102,9 @@ pub struct FrequencyResponse {
     /// The direct solve in band storage (reference and fallback), built on
     /// first use.
     band: OnceLock<BandSystem>,
+    /// Direct solves in vector lanes, several frequencies at once (the
+    /// planner), or one at a time (the reference, [`FrequencyResponse::direct`]).
+    lane_solves: bool,
 }
 
 /// Numerator `p0 + iω p1 + (iω)² p2` of each modal term.
@@ -156,6 +161,7 @@ impl FrequencyResponse {
             inp: DMatrix::zeros(0, n),
             influence: influence.clone(),
             band: OnceLock::new(),
+            lane_solves: true,
         };
         let Ok((lambdas, mut v)) = eigen(&state.a) else {
             return Ok(direct);
@@ -197,7 +203,10 @@ impl FrequencyResponse {
         })
     }
 
-    /// A planner that always solves directly (the reference).
+    /// A planner that always solves directly, one frequency at a time with
+    /// the scalar band elimination (the reference; the planner of
+    /// [`FrequencyResponse::new`] solves its direct frequencies several at a
+    /// time in vector lanes).
     ///
     /// # Errors
     /// [`Error::Eigen`] when the stiffness matrix is not positive definite.
@@ -212,6 +221,7 @@ impl FrequencyResponse {
             inp: DMatrix::zeros(0, n),
             influence: static_influence(sys)?,
             band: OnceLock::new(),
+            lane_solves: false,
         })
     }
 
@@ -356,6 +366,7 @@ impl FrequencyResponse {
             terms,
             input,
         } = *job;
+        let mut lanes: Option<Lanes> = None;
         let mut work: Option<BandWork> = None;
         let mut omegas = [0.0; BLOCK];
         let mut sums = [C64::new(0.0, 0.0); BLOCK];
@@ -402,6 +413,52 @@ impl FrequencyResponse {
             if all_trusted && !has_zero {
                 continue;
             }
+            // The untrusted frequencies by direct solve, LANE_BATCH at a
+            // time; then every replacement in frequency order, so that the
+            // first error is the one reported.
+            let mut pending = [0usize; BLOCK];
+            let mut count = 0;
+            for i in 0..len {
+                if block[i] != 0.0 && trust[i] == Trust::Cancelled {
+                    pending[count] = i;
+                    count += 1;
+                }
+            }
+            let mut solved = [None; BLOCK];
+            if count > 0 && !self.lane_solves {
+                let band = self.band.get_or_init(|| BandSystem::new(&self.sys));
+                let work = work.get_or_insert_with(|| band.work());
+                for &i in &pending[..count] {
+                    let (w, f) = (omegas[i], block[i]);
+                    solved[i] = direct_value(&self.sys, band, work, b, quantity, w, f).ok();
+                }
+            } else if count > 0 {
+                let band = self.band.get_or_init(|| BandSystem::new(&self.sys));
+                let lanes = lanes.get_or_insert_with(|| Lanes::new(&self.sys, band, b));
+                for batch in pending[..count].chunks(LANE_BATCH) {
+                    let mut w = [0.0; LANE_BATCH];
+                    for (w, &i) in w.iter_mut().zip(batch) {
+                        *w = omegas[i];
+                    }
+                    let w = &w[..batch.len()];
+                    let mut ok = [false; LANE_BATCH];
+                    band.solve_lanes(
+                        w,
+                        &lanes.kb,
+                        &lanes.cb,
+                        &mut lanes.work,
+                        &mut lanes.x,
+                        &mut ok,
+                    );
+                    let n = self.sys.n_dofs();
+                    for (l, &i) in batch.iter().enumerate() {
+                        if ok[l] {
+                            let x = &lanes.x[l * n..(l + 1) * n];
+                            solved[i] = Some(direct_quantity(&self.sys, b, quantity, omegas[i], x));
+                        }
+                    }
+                }
+            }
             for i in 0..len {
                 let (f, omega) = (block[i], omegas[i]);
                 if f == 0.0 {
@@ -414,9 +471,7 @@ impl FrequencyResponse {
                         return Err(Error::UndampedResonance { frequency_hz: f });
                     }
                     Trust::Cancelled => {
-                        let band = self.band.get_or_init(|| BandSystem::new(&self.sys));
-                        let work = work.get_or_insert_with(|| band.work());
-                        direct_value(&self.sys, band, work, b, quantity, omega, f)?
+                        solved[i].ok_or(Error::UndampedResonance { frequency_hz: f })?
                     }
                 };
                 result[i] = if matches!(quantity, Quantity::Impedance) {
@@ -545,16 +600,45 @@ fn direct_value(
     let x = band
         .solve(omega, rhs, work)
         .ok_or(Error::UndampedResonance { frequency_hz: f })?;
+    Ok(direct_quantity(sys, b, quantity, omega, x))
+}
+
+/// The quantity asked from the direct solution `x` of
+/// `(K − ω² M + iω C) x = Kb[:, b] + iω Cb[:, b]` at `ω > 0`: the
+/// displacement ratio, or the apparent mass.
+fn direct_quantity(sys: &System, b: usize, quantity: &Quantity, omega: f64, x: &[C64]) -> C64 {
     match quantity {
         Quantity::Displacement { output, reference } => {
-            Ok(x[*output] - reference.map_or(C64::new(0.0, 0.0), |r| x[r]))
+            x[*output] - reference.map_or(C64::new(0.0, 0.0), |r| x[r])
         }
         Quantity::ApparentMass | Quantity::Impedance => {
             let mut force = C64::new(sys.base_stiffness[(b, b)], omega * sys.base_damping[(b, b)]);
             for (i, xi) in x.iter().enumerate() {
-                force -= rhs(i) * xi;
+                force -= C64::new(
+                    sys.input_stiffness[(i, b)],
+                    omega * sys.input_damping[(i, b)],
+                ) * xi;
             }
-            Ok(force / (-omega * omega))
+            force / (-omega * omega)
+        }
+    }
+}
+
+/// The workspace of the lane-parallel direct solves of one evaluation.
+struct Lanes {
+    kb: Vec<f64>,
+    cb: Vec<f64>,
+    work: LaneWork,
+    x: Vec<C64>,
+}
+
+impl Lanes {
+    fn new(sys: &System, band: &BandSystem, b: usize) -> Self {
+        Lanes {
+            kb: sys.input_stiffness.column(b).iter().copied().collect(),
+            cb: sys.input_damping.column(b).iter().copied().collect(),
+            work: band.lane_work(),
+            x: vec![C64::new(0.0, 0.0); LANE_BATCH * sys.n_dofs()],
         }
     }
 }
