@@ -265,12 +265,16 @@ impl Engine {
             a1: self.hp[0],
             a2: self.hp[1],
         };
+        // The input gain goes into the first general section when there is
+        // one (the high-pass then needs an addition, not a multiply-add).
+        let in_rest = !self.rest.is_empty();
         let mut sections = [Section::new(&hp, 1.0); 2];
-        for (s, b) in sections.iter_mut().zip(&self.rest) {
-            *s = Section::new(b, 1.0);
+        for (k, (s, b)) in sections.iter_mut().zip(&self.rest).enumerate() {
+            *s = Section::new(b, if k == 0 { self.gain } else { 1.0 });
         }
         fused::Coefs {
-            hp: Section::new(&hp, self.gain),
+            hp: Section::new(&hp, if in_rest { 1.0 } else { self.gain }),
+            band_scale: if in_rest { self.gain } else { 1.0 },
             lp: self.lp,
             sections,
             rest: self.rest.len(),

@@ -62,8 +62,14 @@ impl Section {
 /// terms, so no precision is lost).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Coefs {
-    /// The high-pass, input gain included.
+    /// The high-pass; the input gain is in its numerator when there are no
+    /// general sections, else in the first general section's (`b0 = 1`
+    /// here: an addition instead of a multiply-add).
     pub hp: Section,
+    /// The factor between the band sections' states in the filter
+    /// (`Engine`, input gain applied first) and here: the input gain when it
+    /// sits in the first general section, else 1.
+    pub band_scale: f64,
     /// The low-pass denominator `[a1, a2]`.
     pub lp: [f64; 2],
     /// The general sections after the band limits (the first `rest` used).
@@ -219,9 +225,10 @@ fn cascade<A: Arith, const R: usize>(
     let (na1, na2) = (-a1, -a2);
     let mut y = x;
     for l in 0..LANES {
-        // High-pass (gain included), state-space TDF-II.
+        // High-pass, state-space TDF-II (the input gain is in its numerator
+        // only without general sections; else b0 = 1).
         let (u, s0, s1) = (y[l], s[0][0][l], s[0][1][l]);
-        let h = A::fma(hp.b0, u, s0);
+        let h = if R == 0 { A::fma(hp.b0, u, s0) } else { u + s0 };
         s[0][0][l] = A::fma(hp.na1, s0, A::fma(hp.c1, u, s1));
         s[0][1][l] = A::fma(hp.na2, s0, hp.c2 * u);
         // Low-pass, direct form II.
@@ -492,8 +499,13 @@ pub(crate) fn filter_lanes(
 /// `[s0, s1]`) and the others at rest.
 pub(crate) fn lanes_from_state(c: &Coefs, state: &[[f64; 2]; 4]) -> [[V; 2]; 4] {
     let mut f = [[[0.0; LANES]; 2]; 4];
+    let band = |v: [f64; 2]| v.map(|x| x / c.band_scale);
     for (k, sec) in state.iter().enumerate() {
-        let v = if k == 1 { c.lp_from_tdf2(*sec) } else { *sec };
+        let v = match k {
+            0 => band(*sec),
+            1 => band(c.lp_from_tdf2(*sec)),
+            _ => *sec,
+        };
         f[k][0][0] = v[0];
         f[k][1][0] = v[1];
     }
@@ -502,9 +514,14 @@ pub(crate) fn lanes_from_state(c: &Coefs, state: &[[f64; 2]; 4]) -> [[V; 2]; 4] 
 
 /// The cascade state (TDF-II) of lane `l`.
 pub(crate) fn state_of_lane(c: &Coefs, f: &[[V; 2]; 4], l: usize) -> [[f64; 2]; 4] {
+    let band = |v: [f64; 2]| v.map(|x| x * c.band_scale);
     std::array::from_fn(|k| {
         let v = [f[k][0][l], f[k][1][l]];
-        if k == 1 { c.lp_to_tdf2(v) } else { v }
+        match k {
+            0 => band(v),
+            1 => band(c.lp_to_tdf2(v)),
+            _ => v,
+        }
     })
 }
 
