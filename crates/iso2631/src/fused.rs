@@ -268,7 +268,7 @@ fn steps<A: Arith, const R: usize>(
     let lane = |l: usize| &x[l * m + t0..l * m + t0 + n];
     let (x0, x1, x2, x3) = (lane(0), lane(1), lane(2), lane(3));
     let sec: [Section; R] = std::array::from_fn(|k| c.sections[k]);
-    let keep = c.keep;
+    let (keep, keep2) = (c.keep, c.keep * c.keep);
     let mut s = st.filt;
     let (mut ms, mut wsum) = (st.ms, st.wsum);
     let (mut s2, mut s4, mut s4o, mut peak) = (st.s2, st.s4, [0.0; LANES], st.peak);
@@ -300,11 +300,10 @@ fn steps<A: Arith, const R: usize>(
                 let w1 = wsum[l] + d0;
                 wsum[l] += d0 + d1;
                 max_w[l] = max(max_w[l], max(w1, wsum[l]));
-                // One step at a time: this chain (4 cycles a step) is shorter
-                // than the loop's throughput, and pairing would cost a
-                // multiply-add more.
+                // Two steps at once on the chain (one multiply-add a pair
+                // instead of two, for one more off the chain).
                 let m1 = A::fma(keep, ms[l], p2);
-                ms[l] = A::fma(keep, m1, q2);
+                ms[l] = A::fma(keep2, ms[l], A::fma(keep, p2, q2));
                 max_ms[l] = max(max_ms[l], max(m1, ms[l]));
             }
         }
