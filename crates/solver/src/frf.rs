@@ -342,7 +342,7 @@ impl FrequencyResponse {
             terms: terms.as_ref(),
             input,
         };
-        if freqs_hz.len() >= PARALLEL_MIN_FREQS {
+        if freqs_hz.len() >= PARALLEL_MIN_FREQS && rayon::current_num_threads() > 1 {
             // Pieces in parallel; the first error in frequency order wins,
             // as in the serial loop.
             let outcomes: Vec<Result<()>> = freqs_hz
@@ -369,7 +369,6 @@ impl FrequencyResponse {
         let mut lanes: Option<Lanes> = None;
         let mut work: Option<BandWork> = None;
         let mut omegas = [0.0; BLOCK];
-        let mut sums = [C64::new(0.0, 0.0); BLOCK];
         let mut trust = [Trust::Cancelled; BLOCK];
         // The base's own dynamic stiffness `Kbb + iω Cbb` (apparent mass of
         // a base that does not carry the system rigidly).
@@ -379,29 +378,32 @@ impl FrequencyResponse {
         );
         for (block, result) in freqs_hz.chunks(BLOCK).zip(out.chunks_mut(BLOCK)) {
             let len = block.len();
-            let omegas = &mut omegas[..len];
-            for (w, f) in omegas.iter_mut().zip(block) {
-                *w = 2.0 * PI * f;
-            }
+            // The modal values first, straight into the result (the
+            // untrusted and the 0 Hz ones are replaced below).
             let all_trusted = match terms {
                 Some(t) => t.evaluate_block(
-                    omegas,
+                    block,
+                    2.0 * PI,
                     f64::EPSILON * self.condition,
                     CANCELLATION_LIMIT,
-                    &mut sums,
+                    result,
                     &mut trust,
                 ),
                 None => false,
             };
-            // The modal values first, as the quantity asks (the untrusted
-            // and the 0 Hz ones are replaced below).
-            match quantity {
-                Quantity::Displacement { .. } => result.copy_from_slice(&sums[..len]),
-                _ if rigid => result.copy_from_slice(&sums[..len]),
-                _ => {
-                    for ((v, &sum), &w) in result.iter_mut().zip(&sums).zip(omegas.iter()) {
-                        *v = (C64::new(kbb, w * cbb) - sum) / (-w * w);
-                    }
+            let has_zero = block.iter().fold(false, |z, &f| z | (f == 0.0));
+            let transformed = !matches!(quantity, Quantity::Displacement { .. });
+            if all_trusted && !has_zero && !transformed {
+                continue;
+            }
+            let omegas = &mut omegas[..len];
+            for (w, f) in omegas.iter_mut().zip(block) {
+                *w = 2.0 * PI * f;
+            }
+            // The quantity from the modal sum.
+            if !matches!(quantity, Quantity::Displacement { .. }) && !rigid {
+                for (v, &w) in result.iter_mut().zip(omegas.iter()) {
+                    *v = (C64::new(kbb, w * cbb) - *v) / (-w * w);
                 }
             }
             if matches!(quantity, Quantity::Impedance) {
@@ -409,7 +411,6 @@ impl FrequencyResponse {
                     *v *= C64::new(0.0, w);
                 }
             }
-            let has_zero = block.iter().fold(false, |z, &f| z | (f == 0.0));
             if all_trusted && !has_zero {
                 continue;
             }
@@ -573,9 +574,11 @@ fn norm1_real(a: &DMatrix<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The 1-norm of a complex matrix (moduli as `√(re² + im²)`: the entries
+/// here are far from overflow, and `hypot` would cost more than the rest).
 fn norm1(a: &DMatrix<C64>) -> f64 {
     a.column_iter()
-        .map(|c| c.iter().map(|x| x.norm()).sum::<f64>())
+        .map(|c| c.iter().map(|x| x.norm_sqr().sqrt()).sum::<f64>())
         .fold(0.0, f64::max)
 }
 

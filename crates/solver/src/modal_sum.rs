@@ -67,7 +67,8 @@ struct Term {
 impl Term {
     /// The upper bound of `C² + D²` for `0 ≤ ω ≤ w_max`.
     fn ceiling(&self, w_max: f64) -> f64 {
-        (self.modulus + w_max).powi(2 * self.power)
+        let r2 = (self.modulus + w_max) * (self.modulus + w_max);
+        if self.power == 2 { r2 * r2 } else { r2 }
     }
 
     /// Whether `|s − λ|² ≤ RESONANCE |λ|²` can happen at some `ω` (also when
@@ -240,8 +241,9 @@ impl ModalTerms {
         let mut sums = [C64::new(0.0, 0.0); BLOCK];
         let mut trust = [Trust::Value; BLOCK];
         for w in omegas.chunks(BLOCK) {
-            self.evaluate_block(w, eps_cond, limit, &mut sums, &mut trust);
-            out.extend(modal_values(&sums, &trust, w.len()));
+            let sums = &mut sums[..w.len()];
+            self.evaluate_block(w, 1.0, eps_cond, limit, sums, &mut trust);
+            out.extend(modal_values(sums, &trust, w.len()));
         }
         out
     }
@@ -259,26 +261,29 @@ impl ModalTerms {
         let mut sums = [C64::new(0.0, 0.0); BLOCK];
         let mut trust = [Trust::Value; BLOCK];
         for w in omegas.chunks(BLOCK) {
-            let op = self.block_op(w, eps_cond, limit, &mut sums, &mut trust);
+            let sums = &mut sums[..w.len()];
+            let op = self.block_op(w, 1.0, eps_cond, limit, sums, &mut trust);
             pulp::WithSimd::with_simd(op, simd);
-            out.extend(modal_values(&sums, &trust, w.len()));
+            out.extend(modal_values(sums, &trust, w.len()));
         }
         out
     }
 
-    /// The sum at each `ω ≥ 0` (rad/s) of at most [`BLOCK`] `omegas`, with
+    /// The sum at each `ω = to_omega · x ≥ 0` (rad/s) for `x` in `freqs` (at
+    /// most [`BLOCK`]; `to_omega = 2π` for frequencies in Hz), with
     /// `eps_cond = ε·cond(V)` and the accepted relative rounding error
-    /// `limit`, into the first `omegas.len()` entries of `sums`, and how far
-    /// each can be trusted into `trust`. Returns whether every sum is trusted.
+    /// `limit`, into `sums` (same length as `freqs`), and how far each can be
+    /// trusted into `trust`. Returns whether every sum is trusted.
     pub(crate) fn evaluate_block(
         &self,
-        omegas: &[f64],
+        freqs: &[f64],
+        to_omega: f64,
         eps_cond: f64,
         limit: f64,
-        sums: &mut [C64; BLOCK],
+        sums: &mut [C64],
         trust: &mut [Trust; BLOCK],
     ) -> bool {
-        let op = self.block_op(omegas, eps_cond, limit, sums, trust);
+        let op = self.block_op(freqs, to_omega, eps_cond, limit, sums, trust);
         // Compiled for the best instruction set the processor offers.
         self.arch.dispatch(op)
     }
@@ -286,23 +291,28 @@ impl ModalTerms {
     /// The work of [`ModalTerms::evaluate_block`], for any instruction set.
     fn block_op<'a>(
         &'a self,
-        omegas: &'a [f64],
+        freqs: &'a [f64],
+        to_omega: f64,
         eps_cond: f64,
         limit: f64,
-        sums: &'a mut [C64; BLOCK],
+        sums: &'a mut [C64],
         trust: &'a mut [Trust; BLOCK],
     ) -> BlockSums<'a> {
         assert!(
-            omegas.len() <= BLOCK,
-            "at most {BLOCK} frequencies per block"
+            freqs.len() <= BLOCK && sums.len() == freqs.len(),
+            "at most {BLOCK} frequencies per block, one sum each"
         );
         // Every denominator of the block provably in [1/SAFE, SAFE]: the
         // per-frequency range check is not needed.
-        let w_max = omegas.iter().fold(0.0, |m: f64, &w| m.max(w));
+        // (Frequencies are finite and ≥ 0: a plain comparison vectorizes,
+        // `f64::max` with its NaN rule does not.)
+        let f_max = freqs.iter().fold(0.0, |m: f64, &f| if f > m { f } else { m });
+        let w_max = to_omega * f_max;
         let proven = self.floors_safe && self.terms.iter().all(|t| t.ceiling(w_max) <= SAFE);
         BlockSums {
             terms: &self.terms,
-            omegas,
+            freqs,
+            to_omega,
             scale: self.terms.len() as f64 * eps_cond * eps_cond,
             limit2: limit * limit,
             checked: !proven,
@@ -317,14 +327,15 @@ impl ModalTerms {
 /// (inlined) with the instruction set chosen at run time.
 struct BlockSums<'a> {
     terms: &'a [Term],
-    omegas: &'a [f64],
+    freqs: &'a [f64],
+    to_omega: f64,
     scale: f64,
     limit2: f64,
     /// Whether each frequency's denominators must be range-checked.
     checked: bool,
     /// Whether the resonance test is needed.
     resonant: bool,
-    sums: &'a mut [C64; BLOCK],
+    sums: &'a mut [C64],
     trust: &'a mut [Trust; BLOCK],
 }
 
@@ -342,22 +353,15 @@ impl pulp::WithSimd for BlockSums<'_> {
     }
 }
 
-/// Per-frequency results of one block: the sum (real, imaginary), the
-/// squared error scale, the nearest approach to an eigenvalue and the
-/// smallest and largest denominator.
-struct BlockArrays {
-    sr: [f64; BLOCK],
-    si: [f64; BLOCK],
-    err: [f64; BLOCK],
-    near: [f64; BLOCK],
-    lo: [f64; BLOCK],
-    hi: [f64; BLOCK],
-}
+/// Lanes of the widest vector type (`f64` lanes of any [`pulp::Simd`]: 8
+/// with AVX-512).
+const MAX_LANES: usize = 8;
 
 /// The sums of one block, a vector of frequencies at a time (8 with
-/// AVX-512, 4 with AVX2, 1 in the scalar fallback); whether every one is
-/// trusted. `CHECKED` tracks each frequency's denominator range, `NEAR` its
-/// nearest approach to an eigenvalue (otherwise both are known to pass).
+/// AVX-512, 4 with AVX2, 1 in the scalar fallback), with each verdict taken
+/// in the vector registers; whether every one is trusted. `CHECKED` tracks
+/// each frequency's denominator range, `NEAR` its nearest approach to an
+/// eigenvalue (otherwise both are known to pass).
 #[inline(always)]
 fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
     simd: S,
@@ -365,79 +369,82 @@ fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
 ) -> bool {
     let BlockSums {
         terms,
-        omegas,
+        freqs,
+        to_omega,
         scale,
         limit2,
         sums,
         trust,
         ..
     } = op;
-    let len = omegas.len();
-    let mut padded = [0.0; BLOCK];
-    padded[..len].copy_from_slice(omegas);
-    let mut out = BlockArrays {
-        sr: [0.0; BLOCK],
-        si: [0.0; BLOCK],
-        err: [0.0; BLOCK],
-        near: [f64::INFINITY; BLOCK],
-        lo: [1.0; BLOCK],
-        hi: [1.0; BLOCK],
-    };
-    {
-        let (w_v, _) = S::as_simd_f64s(&padded);
-        let (sr_v, _) = S::as_mut_simd_f64s(&mut out.sr);
-        let (si_v, _) = S::as_mut_simd_f64s(&mut out.si);
-        let (err_v, _) = S::as_mut_simd_f64s(&mut out.err);
-        let (near_v, _) = S::as_mut_simd_f64s(&mut out.near);
-        let (lo_v, _) = S::as_mut_simd_f64s(&mut out.lo);
-        let (hi_v, _) = S::as_mut_simd_f64s(&mut out.hi);
-        let chunks = len.div_ceil(S::F64_LANES);
-        for c in 0..chunks {
-            let acc = chunk_sums::<S, CHECKED, NEAR>(simd, terms, w_v[c]);
-            sr_v[c] = acc.sr;
-            si_v[c] = acc.si;
-            err_v[c] = acc.err;
-            if NEAR {
-                near_v[c] = acc.near;
-            }
-            if CHECKED {
-                lo_v[c] = acc.lo;
-                hi_v[c] = acc.hi;
-            }
+    let lanes = S::F64_LANES;
+    assert!(lanes <= MAX_LANES, "{lanes} lanes");
+    let big = simd.splat_f64s(f64::MAX);
+    let one = simd.splat_f64s(1.0);
+    let zero = simd.splat_f64s(0.0);
+    let mut all = true;
+    for (c, chunk) in freqs.chunks(lanes).enumerate() {
+        let n = chunk.len();
+        // Missing lanes load as 0 Hz; their results are discarded.
+        let w = simd.mul_f64s(simd.partial_load_f64s(chunk), simd.splat_f64s(to_omega));
+        let acc = chunk_sums::<S, CHECKED, NEAR>(simd, terms, w);
+        let n2 = simd.mul_add_f64s(acc.sr, acc.sr, simd.mul_f64s(acc.si, acc.si));
+        // Written so that NaN fails every test.
+        let mut ok = simd.less_than_or_equal_f64s(
+            simd.mul_f64s(simd.splat_f64s(scale), acc.err),
+            simd.mul_f64s(simd.splat_f64s(limit2), n2),
+        );
+        ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(simd.abs_f64s(acc.sr), big));
+        ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(simd.abs_f64s(acc.si), big));
+        if NEAR {
+            ok = simd.and_m64s(
+                ok,
+                simd.greater_than_f64s(acc.near, simd.splat_f64s(RESONANCE)),
+            );
         }
-    }
-    // Branch-free, so that it vectorizes; the verdicts only when needed.
-    let ok = |i: usize| {
-        let n2 = out.sr[i] * out.sr[i] + out.si[i] * out.si[i];
-        // Written so that NaN fails the test.
-        (out.near[i] > RESONANCE)
-            & (out.lo[i] >= 1.0 / SAFE)
-            & (out.hi[i] <= SAFE)
-            & (scale * out.err[i] <= limit2 * n2)
-            & out.sr[i].is_finite()
-            & out.si[i].is_finite()
-    };
-    let all = (0..len).fold(true, |all, i| all & ok(i));
-    for (i, sum) in sums[..len].iter_mut().enumerate() {
-        *sum = C64::new(out.sr[i], out.si[i]);
-    }
-    if all {
-        trust[..len].fill(Trust::Value);
-    } else {
-        for (i, t) in trust[..len].iter_mut().enumerate() {
-            *t = if ok(i) {
-                Trust::Value
-            } else if out.near[i] <= RESONANCE {
-                Trust::Resonance
-            } else {
-                Trust::Cancelled
-            };
+        if CHECKED {
+            ok = simd.and_m64s(
+                ok,
+                simd.greater_than_or_equal_f64s(acc.lo, simd.splat_f64s(1.0 / SAFE)),
+            );
+            ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(acc.hi, simd.splat_f64s(SAFE)));
+        }
+        let mut re = [0.0; MAX_LANES];
+        let mut im = [0.0; MAX_LANES];
+        simd.partial_store_f64s(&mut re[..n], acc.sr);
+        simd.partial_store_f64s(&mut im[..n], acc.si);
+        let start = c * lanes;
+        for l in 0..n {
+            sums[start + l] = C64::new(re[l], im[l]);
+        }
+        let trust = &mut trust[start..start + n];
+        if simd.first_true_m64s(simd.not_m64s(ok)) >= n {
+            trust.fill(Trust::Value);
+        } else {
+            all = false;
+            let mut good = [0.0; MAX_LANES];
+            simd.partial_store_f64s(&mut good[..n], simd.select_f64s(ok, one, zero));
+            let mut near = [f64::INFINITY; MAX_LANES];
+            if NEAR {
+                simd.partial_store_f64s(&mut near[..n], acc.near);
+            }
+            for l in 0..n {
+                trust[l] = if good[l] > 0.5 {
+                    Trust::Value
+                } else if near[l] <= RESONANCE {
+                    Trust::Resonance
+                } else {
+                    Trust::Cancelled
+                };
+            }
         }
     }
     all
 }
 
-/// The sums of one vector of frequencies (see [`BlockArrays`]).
+/// The sums of one vector of frequencies: the value (real, imaginary), the
+/// squared error scale, the nearest approach to an eigenvalue and the
+/// smallest and largest denominator.
 struct LaneSums<V> {
     sr: V,
     si: V,
