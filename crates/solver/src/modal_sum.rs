@@ -418,12 +418,12 @@ fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
             sums[start + l] = C64::new(re[l], im[l]);
         }
         let trust = &mut trust[start..start + n];
-        if simd.first_true_m64s(simd.not_m64s(ok)) >= n {
+        let mut good = [0.0; MAX_LANES];
+        simd.partial_store_f64s(&mut good[..n], simd.select_f64s(ok, one, zero));
+        if good[..n].iter().all(|&g| g > 0.5) {
             trust.fill(Trust::Value);
         } else {
             all = false;
-            let mut good = [0.0; MAX_LANES];
-            simd.partial_store_f64s(&mut good[..n], simd.select_f64s(ok, one, zero));
             let mut near = [f64::INFINITY; MAX_LANES];
             if NEAR {
                 simd.partial_store_f64s(&mut near[..n], acc.near);
