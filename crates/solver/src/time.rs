@@ -556,6 +556,24 @@ impl Problem {
 
     fn run_exact(&self, record: &mut impl FnMut(&[f64], &[f64])) {
         let (phi, g0, g1) = self.discretize();
+        pulp::Arch::new().dispatch(ExactRun {
+            problem: self,
+            phi: &phi,
+            g0: &g0,
+            g1: &g1,
+            record,
+        });
+    }
+
+    /// The recursion `x_{k+1} = Φ x_k + Γ0 d_k + Γ1 d_{k+1}` one state entry
+    /// at a time (the reference for [`ExactRun`], and large models).
+    fn run_exact_scalar(
+        &self,
+        phi: &DMatrix<f64>,
+        g0: &DMatrix<f64>,
+        g1: &DMatrix<f64>,
+        record: &mut impl FnMut(&[f64], &[f64]),
+    ) {
         let m = phi.nrows();
         let p = self.p;
         // Column-major (nalgebra's layout): x_new = Σ_j Φ[:, j] x_j is a
@@ -643,6 +661,203 @@ impl Problem {
             x.rows_mut(0, n).copy_from(&q);
             x.rows_mut(n, n).copy_from(&v);
             record(x.as_slice(), self.wk(k));
+        }
+    }
+}
+/// The widest state (in vectors of the processor's `f64` lanes) kept in
+/// registers by [`ExactRun`].
+const MAX_STATE_VECTORS: usize = 8;
+
+/// The exact recursion with the state in vector registers: each step is
+/// `Σ_j Φ[:, j] x_j` over the columns (two interleaved sums, to halve the
+/// chain of dependent multiply-adds) plus the drive columns, compiled for
+/// the instruction set chosen at run time. A state wider than
+/// [`MAX_STATE_VECTORS`] vectors runs the scalar recursion.
+struct ExactRun<'a, F> {
+    problem: &'a Problem,
+    phi: &'a DMatrix<f64>,
+    g0: &'a DMatrix<f64>,
+    g1: &'a DMatrix<f64>,
+    record: &'a mut F,
+}
+
+impl<F: FnMut(&[f64], &[f64])> pulp::WithSimd for ExactRun<'_, F> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let ExactRun {
+            problem,
+            phi,
+            g0,
+            g1,
+            record,
+        } = self;
+        let (m, p, lanes) = (phi.nrows(), problem.p, S::F64_LANES);
+        let nv = m.div_ceil(lanes);
+        if nv > MAX_STATE_VECTORS {
+            problem.run_exact_scalar(phi, g0, g1, record);
+            return;
+        }
+        let padded = nv * lanes;
+        // Columns padded to whole vectors (zeros below row m).
+        let columns = |a: &DMatrix<f64>| -> Vec<f64> {
+            let mut out = vec![0.0; padded * a.ncols()];
+            for (j, col) in a.column_iter().enumerate() {
+                for (i, v) in col.iter().enumerate() {
+                    out[j * padded + i] = *v;
+                }
+            }
+            out
+        };
+        let (phi_p, g0_p, g1_p) = (columns(phi), columns(g0), columns(g1));
+        let (phi_v, _) = S::as_simd_f64s(&phi_p);
+        let (g0_v, _) = S::as_simd_f64s(&g0_p);
+        let (g1_v, _) = S::as_simd_f64s(&g1_p);
+        let mut x = vec![0.0; padded];
+        x[..m].copy_from_slice(problem.x0.as_slice());
+        record(&x[..m], problem.wk(0));
+        let zero = simd.splat_f64s(0.0);
+        for k in 1..problem.len {
+            let (d0, d1) = (problem.d(k - 1), problem.d(k));
+            let mut even = [zero; MAX_STATE_VECTORS];
+            let mut odd = [zero; MAX_STATE_VECTORS];
+            let mut j = 0;
+            while j + 1 < m {
+                let (xa, xb) = (simd.splat_f64s(x[j]), simd.splat_f64s(x[j + 1]));
+                for v in 0..nv {
+                    even[v] = simd.mul_add_f64s(phi_v[j * nv + v], xa, even[v]);
+                    odd[v] = simd.mul_add_f64s(phi_v[(j + 1) * nv + v], xb, odd[v]);
+                }
+                j += 2;
+            }
+            if j < m {
+                let xa = simd.splat_f64s(x[j]);
+                for v in 0..nv {
+                    even[v] = simd.mul_add_f64s(phi_v[j * nv + v], xa, even[v]);
+                }
+            }
+            for l in 0..p {
+                let (u0, u1) = (simd.splat_f64s(d0[l]), simd.splat_f64s(d1[l]));
+                for v in 0..nv {
+                    even[v] = simd.mul_add_f64s(g0_v[l * nv + v], u0, even[v]);
+                    odd[v] = simd.mul_add_f64s(g1_v[l * nv + v], u1, odd[v]);
+                }
+            }
+            let (xv, _) = S::as_mut_simd_f64s(&mut x);
+            for v in 0..nv {
+                xv[v] = simd.add_f64s(even[v], odd[v]);
+            }
+            record(&x[..m], problem.wk(k));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wbv_mdof::{Base, Body, Dof, Element, Model};
+
+    /// A chain of `n` bodies between two moving bases (state size `2n`).
+    fn two_base_chain(n: usize) -> System {
+        let mut m = Model::new("chain");
+        m.bases.push(Base::new("front"));
+        m.bases.push(Base::new("rear"));
+        for i in 0..n {
+            m.bodies
+                .push(Body::new(&format!("b{i}"), 5.0 + i as f64, &[Dof::Z]));
+            let to = if i == 0 {
+                "front".to_string()
+            } else {
+                format!("b{}", i - 1)
+            };
+            m.elements.push(Element::new(
+                &format!("e{i}"),
+                format!("b{i}").as_str(),
+                to.as_str(),
+                2.0e4 * (1.0 + 0.2 * i as f64),
+                150.0,
+            ));
+        }
+        m.elements.push(Element::new(
+            "tail",
+            format!("b{}", n - 1).as_str(),
+            "rear",
+            1.5e4,
+            90.0,
+        ));
+        m.assemble().unwrap()
+    }
+
+    /// Runs `problem` exactly with the vector recursion on `simd`, recording
+    /// every state.
+    fn vector_states<S: pulp::Simd>(simd: S, problem: &Problem) -> Vec<f64> {
+        let (phi, g0, g1) = problem.discretize();
+        let mut states = Vec::new();
+        let mut record = |x: &[f64], _: &[f64]| states.extend_from_slice(x);
+        let run = ExactRun {
+            problem,
+            phi: &phi,
+            g0: &g0,
+            g1: &g1,
+            record: &mut record,
+        };
+        pulp::WithSimd::with_simd(run, simd);
+        states
+    }
+
+    /// The vector recursion on every instruction set this processor has
+    /// equals the one-entry-at-a-time recursion, for state sizes that fill
+    /// vectors partly (6, 10) and for two drive columns.
+    #[test]
+    fn vector_recursion_equals_scalar_recursion() {
+        for n in [3, 5] {
+            let sys = two_base_chain(n);
+            let len = 3000;
+            let series = |phase: f64| {
+                let d: Vec<f64> = (0..len)
+                    .map(|k| 0.01 * (0.013 * k as f64 + phase).sin())
+                    .collect();
+                let v: Vec<f64> = (0..len)
+                    .map(|k| 0.01 * 0.013e3 * (0.013 * k as f64 + phase).cos())
+                    .collect();
+                (d, v)
+            };
+            let ((d0, v0), (d1, v1)) = (series(0.0), series(1.3));
+            let motion = BaseMotion::Displacement(vec![
+                BaseSeries::new("front", d0, v0),
+                BaseSeries::new("rear", d1, v1),
+            ]);
+            let problem = Problem::new(&sys, &motion, 1e-3, &[n - 1]).unwrap();
+            let (phi, g0, g1) = problem.discretize();
+            let mut want = Vec::new();
+            problem.run_exact_scalar(&phi, &g0, &g1, &mut |x: &[f64], _: &[f64]| {
+                want.extend_from_slice(x)
+            });
+            let scale = want.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+            assert!(scale > 1e-4, "a response to compare: {scale}");
+            let mut paths = vec![("scalar", vector_states(pulp::Scalar::new(), &problem))];
+            #[cfg(target_arch = "x86_64")]
+            {
+                if let Some(v3) = pulp::x86::V3::try_new() {
+                    paths.push(("avx2", vector_states(v3, &problem)));
+                }
+                if let Some(v4) = pulp::x86::V4::try_new() {
+                    paths.push(("avx-512", vector_states(v4, &problem)));
+                }
+            }
+            for (path, got) in paths {
+                assert_eq!(got.len(), want.len(), "{path}");
+                let err = got
+                    .iter()
+                    .zip(&want)
+                    .fold(0.0, |m: f64, (a, b)| m.max((a - b).abs()));
+                // Rounding only (fused multiply-adds, another summation order).
+                assert!(
+                    err <= 1e-12 * scale,
+                    "n = {n}, {path}: {err:e} of {scale:e}"
+                );
+            }
         }
     }
 }
