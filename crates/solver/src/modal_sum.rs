@@ -306,7 +306,9 @@ impl ModalTerms {
         // per-frequency range check is not needed.
         // (Frequencies are finite and ≥ 0: a plain comparison vectorizes,
         // `f64::max` with its NaN rule does not.)
-        let f_max = freqs.iter().fold(0.0, |m: f64, &f| if f > m { f } else { m });
+        let f_max = freqs
+            .iter()
+            .fold(0.0, |m: f64, &f| if f > m { f } else { m });
         let w_max = to_omega * f_max;
         let proven = self.floors_safe && self.terms.iter().all(|t| t.ceiling(w_max) <= SAFE);
         BlockSums {
@@ -407,7 +409,10 @@ fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
                 ok,
                 simd.greater_than_or_equal_f64s(acc.lo, simd.splat_f64s(1.0 / SAFE)),
             );
-            ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(acc.hi, simd.splat_f64s(SAFE)));
+            ok = simd.and_m64s(
+                ok,
+                simd.less_than_or_equal_f64s(acc.hi, simd.splat_f64s(SAFE)),
+            );
         }
         let mut re = [0.0; MAX_LANES];
         let mut im = [0.0; MAX_LANES];
