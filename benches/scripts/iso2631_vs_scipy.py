@@ -8,8 +8,9 @@ wbv-iso2631 exports); (2) the whole ISO 2631-1 chain: weighting, a_w, VDV,
 peak, linear running r.m.s. (1 s) and its maximum (MTVV), exponential running
 r.m.s. (tau = 1 s) and its maximum, ratios; (3) ISO 2631-5:2004 S_ed of 1 h at
 160 Hz on x, y and z (x/y model with lfilter, z network as a per-step numpy
-recursion, peaks between zero crossings with numpy). Times are best of
---repeats (default 5) on both sides, S_ed in Python best of --sed-repeats.
+recursion, peaks between zero crossings with numpy). Times are the best
+over at least --repeats runs (default 5) and at least 1 s of runs, on both
+sides; S_ed in Python best of --sed-repeats runs.
 The Rust side runs `cargo run --release --example iso2631_timing` on the same
 input files and times itself.
 """
@@ -28,12 +29,16 @@ ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 DATA = os.path.join(ROOT, "crates", "iso2631", "tests", "data", "iso2631-5.json")
 
 
-def best(repeats, f):
-    t_best, out = float("inf"), None
-    for _ in range(repeats):
+def best(repeats, f, min_s=1.0):
+    """Best time over at least `repeats` runs and `min_s` seconds of runs
+    (at most 1000), the rule of the Rust side too."""
+    t_best, out, runs = float("inf"), None, 0
+    start = time.perf_counter()
+    while runs < max(repeats, 1) or (time.perf_counter() - start < min_s and runs < 1000):
         t0 = time.perf_counter()
         out = f()
         t_best = min(t_best, time.perf_counter() - t0)
+        runs += 1
     return t_best, out
 
 
@@ -128,10 +133,10 @@ def main():
     t_chain, py = best(args.repeats, lambda: chain(sos, x, args.fs))
     with open(DATA) as f:
         ref = json.load(f)
-    t_sed, ps = best(args.sed_repeats, lambda: sed(ref, z160, z160, z160, 8 * 3600.0))
+    t_sed, ps = best(args.sed_repeats, lambda: sed(ref, z160, z160, z160, 8 * 3600.0), min_s=0.0)
 
     print(f"signal: {n} samples at {args.fs} Hz, weighting {args.weighting}; S_ed: 1 h at 160 Hz; "
-          f"best of {args.repeats}; load average {os.getloadavg()[0]:.2f}")
+          f"best of >= {args.repeats} runs and >= 1 s; load average {os.getloadavg()[0]:.2f}")
     print(f"agreement: last weighted sample rel diff {abs(y[-1] - rust['last_weighted']) / abs(y[-1]):.1e}")
     for k in ["a_w", "vdv", "mtvv", "mtvv_exp", "peak"]:
         print(f"  {k:9s} scipy {py[k]:.9g}  rust {rust[k]:.9g}  rel {abs(py[k] - rust[k]) / py[k]:.1e}")

@@ -8,7 +8,8 @@
 //! `sos` prints the second-order sections as JSON rows `[b0, b1, b2, 1, a1, a2]`.
 //! `time` reads raw little-endian f64 files (the weighting signal at the given
 //! rate, and a 160 Hz record used for x, y and z of S_ed) and prints one JSON
-//! line with the best-of-REPEATS times (s) and the results.
+//! line with the best times (s) over at least REPEATS runs and one second of
+//! runs each, and the results.
 
 use std::time::Instant;
 
@@ -22,14 +23,19 @@ fn read_f64(path: &str) -> Vec<f64> {
         .collect()
 }
 
+/// Best time of `f` over at least `repeats` runs and at least one second
+/// of runs (at most 1000), the rule of the Python side too.
 fn best<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let mut out = None;
     let mut best = f64::INFINITY;
-    for _ in 0..repeats {
+    let start = Instant::now();
+    let mut runs = 0;
+    while runs < repeats.max(1) || (start.elapsed().as_secs_f64() < 1.0 && runs < 1000) {
         let t0 = Instant::now();
         let r = f();
         best = best.min(t0.elapsed().as_secs_f64());
         out = Some(r);
+        runs += 1;
     }
     (best, out.expect("at least one repeat"))
 }
