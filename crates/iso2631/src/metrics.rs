@@ -133,9 +133,9 @@ impl Iso2631Meter {
         // the ring of one window fills).
         let exp_settle = ((1e-18f64).ln() / keep.ln()).ceil();
         let warm_up = match &filter {
-            Some(f) if f.settle_samples() != usize::MAX && exp_settle < 1e12 => {
-                f.settle_samples() + (exp_settle as usize).max(window)
-            }
+            Some(f) if f.settle_samples() != usize::MAX && exp_settle < 1e12 => f
+                .settle_samples()
+                .saturating_add((exp_settle as usize).max(window)),
             _ => usize::MAX,
         };
         Iso2631Meter {
