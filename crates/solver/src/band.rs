@@ -536,6 +536,33 @@ mod tests {
         m.assemble().unwrap()
     }
 
+    /// `(K − ω² M + iω C)⁻¹ (Kb + iω Cb)` of the first base by nalgebra's
+    /// dense LU.
+    fn dense_solution(sys: &System, w: f64) -> nalgebra::DVector<C64> {
+        let n = sys.n_dofs();
+        let d = DMatrix::from_fn(n, n, |i, j| {
+            C64::new(
+                sys.stiffness[(i, j)] - w * w * sys.mass[(i, j)],
+                w * sys.damping[(i, j)],
+            )
+        });
+        let rhs = nalgebra::DVector::from_fn(n, |i, _| {
+            C64::new(sys.input_stiffness[(i, 0)], w * sys.input_damping[(i, 0)])
+        });
+        d.lu().solve(&rhs).unwrap()
+    }
+
+    /// A unit mass on a spring `k = w²`, undamped: resonant at `w` (rad/s),
+    /// where `k − ω² m` is exactly zero.
+    fn undamped_sdof(w: f64) -> System {
+        let mut m = Model::new("sdof");
+        m.bases.push(Base::new("seat"));
+        m.bodies.push(Body::new("mass", 1.0, &[Dof::Z]));
+        m.elements
+            .push(Element::new("k", "mass", "seat", w * w, 0.0));
+        m.assemble().unwrap()
+    }
+
     #[test]
     fn band_solve_equals_dense_lu() {
         let sys = tree();
@@ -545,17 +572,10 @@ mod tests {
         let n = sys.n_dofs();
         for f in [0.3, 2.0, 5.5, 17.0, 80.0] {
             let w = 2.0 * std::f64::consts::PI * f;
-            let d = DMatrix::from_fn(n, n, |i, j| {
-                C64::new(
-                    sys.stiffness[(i, j)] - w * w * sys.mass[(i, j)],
-                    w * sys.damping[(i, j)],
-                )
-            });
-            let rhs = nalgebra::DVector::from_fn(n, |i, _| {
-                C64::new(sys.input_stiffness[(i, 0)], w * sys.input_damping[(i, 0)])
-            });
-            let dense = d.lu().solve(&rhs).unwrap();
-            let x = band.solve(w, |i| rhs[i], &mut work).unwrap();
+            let dense = dense_solution(&sys, w);
+            let rhs =
+                |i: usize| C64::new(sys.input_stiffness[(i, 0)], w * sys.input_damping[(i, 0)]);
+            let x = band.solve(w, rhs, &mut work).unwrap();
             for i in 0..n {
                 assert!(
                     (x[i] - dense[i]).norm() <= 1e-12 * dense.norm(),
@@ -569,25 +589,20 @@ mod tests {
 
     #[test]
     fn undamped_resonance_is_refused() {
-        let mut m = Model::new("sdof");
-        m.bases.push(Base::new("seat"));
         let w = 2.0 * std::f64::consts::PI;
-        m.bodies.push(Body::new("mass", 1.0, &[Dof::Z]));
-        // k − ω² m is exactly zero at this ω.
-        m.elements
-            .push(Element::new("k", "mass", "seat", w * w, 0.0));
-        let sys = m.assemble().unwrap();
+        let sys = undamped_sdof(w);
         let band = BandSystem::new(&sys);
         let mut work = band.work();
         assert!(band.solve(w, |_| C64::new(1.0, 0.0), &mut work).is_none());
     }
 
-    /// Solves every frequency of `omegas` in lanes on `simd`.
-    fn lanes_with<S: pulp::Simd>(
-        simd: S,
+    /// Solves every frequency of `omegas` in batches of [`LANE_BATCH`] with
+    /// `solve` (arguments as [`BandSystem::solve_lanes`]).
+    fn in_batches(
         band: &BandSystem,
         sys: &System,
         omegas: &[f64],
+        mut solve: impl FnMut(&[f64], &[f64], &[f64], &mut LaneWork, &mut [C64], &mut [bool]),
     ) -> (Vec<C64>, Vec<bool>) {
         let n = sys.n_dofs();
         let kb: Vec<f64> = sys.input_stiffness.column(0).iter().copied().collect();
@@ -598,19 +613,32 @@ mod tests {
             vec![false; omegas.len()],
         );
         for (i, w) in omegas.chunks(LANE_BATCH).enumerate() {
-            let range = i * LANE_BATCH..i * LANE_BATCH + w.len();
-            let op = LaneSolve {
-                band,
-                omegas: w,
-                kb: &kb,
-                cb: &cb,
-                work: &mut work,
-                out: &mut out[range.start * n..range.end * n],
-                ok: &mut ok[range],
-            };
-            pulp::WithSimd::with_simd(op, simd);
+            let r = i * LANE_BATCH..i * LANE_BATCH + w.len();
+            let out = &mut out[r.start * n..r.end * n];
+            solve(w, &kb, &cb, &mut work, out, &mut ok[r]);
         }
         (out, ok)
+    }
+
+    /// [`in_batches`] on the instruction set of `simd`.
+    fn lanes_with<S: pulp::Simd>(
+        simd: S,
+        band: &BandSystem,
+        sys: &System,
+        omegas: &[f64],
+    ) -> (Vec<C64>, Vec<bool>) {
+        in_batches(band, sys, omegas, |omegas, kb, cb, work, out, ok| {
+            let op = LaneSolve {
+                band,
+                omegas,
+                kb,
+                cb,
+                work,
+                out,
+                ok,
+            };
+            pulp::WithSimd::with_simd(op, simd);
+        })
     }
 
     /// The lane solve on every instruction set this processor has equals the
@@ -644,27 +672,10 @@ mod tests {
                 .map(|i| 2.0 * std::f64::consts::PI * 0.7 * 1.17f64.powi(i))
                 .collect();
             let mut single = band.work();
-            let mut paths = vec![("dispatched", {
-                let kb: Vec<f64> = sys.input_stiffness.column(0).iter().copied().collect();
-                let cb: Vec<f64> = sys.input_damping.column(0).iter().copied().collect();
-                let mut work = band.lane_work();
-                let (mut out, mut ok) = (
-                    vec![C64::new(0.0, 0.0); omegas.len() * n],
-                    vec![false; omegas.len()],
-                );
-                for (i, w) in omegas.chunks(LANE_BATCH).enumerate() {
-                    let r = i * LANE_BATCH..i * LANE_BATCH + w.len();
-                    band.solve_lanes(
-                        w,
-                        &kb,
-                        &cb,
-                        &mut work,
-                        &mut out[r.start * n..r.end * n],
-                        &mut ok[r],
-                    );
-                }
-                (out, ok)
-            })];
+            let dispatched = in_batches(&band, &sys, &omegas, |w, kb, cb, work, out, ok| {
+                band.solve_lanes(w, kb, cb, work, out, ok)
+            });
+            let mut paths = vec![("dispatched", dispatched)];
             paths.push((
                 "scalar",
                 lanes_with(pulp::Scalar::new(), &band, &sys, &omegas),
@@ -697,13 +708,8 @@ mod tests {
     /// An undamped resonance fails its own lane only.
     #[test]
     fn lane_solve_refuses_a_resonance_in_its_lane_only() {
-        let mut m = Model::new("sdof");
-        m.bases.push(Base::new("seat"));
         let w = 2.0 * std::f64::consts::PI;
-        m.bodies.push(Body::new("mass", 1.0, &[Dof::Z]));
-        m.elements
-            .push(Element::new("k", "mass", "seat", w * w, 0.0));
-        let sys = m.assemble().unwrap();
+        let sys = undamped_sdof(w);
         let band = BandSystem::new(&sys);
         let mut work = band.lane_work();
         let omegas = [0.5 * w, w, 2.0 * w];
@@ -745,16 +751,7 @@ mod tests {
         );
         assert_eq!(ok, [true; 5]);
         for (l, &w) in omegas.iter().enumerate() {
-            let d = DMatrix::from_fn(2, 2, |i, j| {
-                C64::new(
-                    sys.stiffness[(i, j)] - w * w * sys.mass[(i, j)],
-                    w * sys.damping[(i, j)],
-                )
-            });
-            let rhs = nalgebra::DVector::from_fn(2, |i, _| {
-                C64::new(sys.input_stiffness[(i, 0)], w * sys.input_damping[(i, 0)])
-            });
-            let dense = d.lu().solve(&rhs).unwrap();
+            let dense = dense_solution(&sys, w);
             for i in 0..2 {
                 assert!(
                     (out[2 * l + i] - dense[i]).norm() <= 1e-14 * dense.norm(),

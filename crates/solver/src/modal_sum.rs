@@ -581,6 +581,15 @@ fn chunk_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
 mod tests {
     use super::*;
 
+    /// `Σ_k (p0_k + s p1_k + s² p2_k) / (s − λ_k)` at `s = iω`, one complex
+    /// quotient per eigenvalue (the definition).
+    fn term_by_term(lambdas: &[C64], [p0, p1, p2]: [&[C64]; 3], w: f64) -> C64 {
+        let s = C64::new(0.0, w);
+        (0..lambdas.len())
+            .map(|k| (p0[k] + s * p1[k] + s * s * p2[k]) / (s - lambdas[k]))
+            .sum()
+    }
+
     /// Pairs and singles against the term-by-term complex sum.
     #[test]
     fn paired_sum_equals_term_by_term_sum() {
@@ -609,10 +618,7 @@ mod tests {
         let omegas: Vec<f64> = (0..200).map(|i| 0.37 * i as f64).collect();
         let got = terms.evaluate(&omegas, 1e-16, 1e-11);
         for (w, v) in omegas.iter().zip(got) {
-            let s = C64::new(0.0, *w);
-            let want: C64 = (0..6)
-                .map(|k| (p0[k] + s * p1[k] + s * s * p2[k]) / (s - lambdas[k]))
-                .sum();
+            let want = term_by_term(&lambdas, [&p0, &p1, &p2], *w);
             let ModalValue::Value(v) = v else {
                 panic!("ω = {w}: {v:?}");
             };
@@ -703,10 +709,7 @@ mod tests {
             }
             for (path, got) in paths {
                 for (w, v) in omegas.iter().zip(got) {
-                    let s = C64::new(0.0, *w);
-                    let want: C64 = (0..lambdas.len())
-                        .map(|k| (p0[k] + s * p1[k] + s * s * p2[k]) / (s - lambdas[k]))
-                        .sum();
+                    let want = term_by_term(&lambdas, [&p0, &p1, &p2], *w);
                     let ModalValue::Value(v) = v else {
                         panic!("{pairs}+{singles} {path}, ω = {w}: {v:?}");
                     };
