@@ -16,7 +16,7 @@ use wbv_mdof::System;
 
 use crate::band::{BandSystem, BandWork, LANE_BATCH, LaneWork};
 use crate::error::{Error, Result, check_freqs, input_index, output_index};
-use crate::modal_sum::{BLOCK, ModalTerms, Trust};
+use crate::modal_sum::{BLOCK, ErrorTerm, ModalTerms, Trust};
 use crate::state::{
     BalancedState, C64, RIGID_TOLERANCE, base_condensation, damping_residual, eigen,
     static_influence,
@@ -370,6 +370,7 @@ impl FrequencyResponse {
         let mut work: Option<BandWork> = None;
         let mut omegas = [0.0; BLOCK];
         let mut trust = [Trust::Cancelled; BLOCK];
+        let mut scratch: Vec<ErrorTerm> = Vec::new();
         // The base's own dynamic stiffness `Kbb + iω Cbb` (apparent mass of
         // a base that does not carry the system rigidly).
         let (kbb, cbb) = (
@@ -388,6 +389,7 @@ impl FrequencyResponse {
                     CANCELLATION_LIMIT,
                     result,
                     &mut trust,
+                    &mut scratch,
                 ),
                 None => false,
             };

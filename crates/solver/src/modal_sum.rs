@@ -18,10 +18,17 @@
 //! real divisions `1/|C + iD|²` of a group of up to four terms share one
 //! division (the product of the denominators, inverted once).
 //!
+//! Three kinds of term have their own loops, with the coefficients that are
+//! zero left out: conjugate pairs, real eigenvalues with real residues (the
+//! overdamped modes of a real system), and any other single eigenvalue.
+//!
 //! Each frequency also gets a first-order bound on its rounding error,
 //! `ε · cond(V) · Σ_k e_k(ω) / |D_k(ω)|`, where `e_k` collects the magnitudes
-//! entering term `k`'s numerator. The sum of quotients is bounded without a
-//! square root by Cauchy–Schwarz, `(Σ e_k/|D_k|)² ≤ N Σ e_k²/|D_k|²`.
+//! entering term `k`'s numerator (for a real eigenvalue also the rounding
+//! left out of its residues). The sum of quotients is bounded without a
+//! square root by Cauchy–Schwarz, `(Σ e_k/|D_k|)² ≤ N Σ e_k²/|D_k|²`. The
+//! value and the verdict at a frequency depend on nothing but that
+//! frequency.
 
 use crate::state::C64;
 
@@ -62,9 +69,61 @@ struct Term {
     floor: f64,
     modulus: f64,
     power: i32,
+    /// Magnitudes of the numerator parts left out (`δ0 + δ1 ω + δ2 ω²`): the
+    /// imaginary parts of a real eigenvalue's residues, which are rounding.
+    dropped: [f64; 3],
+}
+
+/// Which loop sums a term (the coefficients each one may leave out).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    /// A conjugate pair: `a1 = b0 = b2 = d0 = 0`, `c2 = −1`.
+    Pair,
+    /// A real eigenvalue with real numerators: `a1 = b0 = b2 = b3 = d0 = c2 =
+    /// 0`, `d1 = 1`.
+    Real,
+    /// Any other single eigenvalue.
+    General,
 }
 
 impl Term {
+    /// The loop that sums this term.
+    fn kind(&self) -> Kind {
+        let zero = |v: f64| v.to_bits() == 0 || v.to_bits() == (-0.0f64).to_bits();
+        let pair = self.c2.to_bits() == (-1.0f64).to_bits()
+            && zero(self.a[1])
+            && zero(self.b[0])
+            && zero(self.b[2])
+            && zero(self.d0);
+        let real = zero(self.c2)
+            && self.d1.to_bits() == 1.0f64.to_bits()
+            && zero(self.a[1])
+            && zero(self.b[0])
+            && zero(self.b[2])
+            && zero(self.b[3])
+            && zero(self.d0);
+        if pair {
+            Kind::Pair
+        } else if real {
+            Kind::Real
+        } else {
+            Kind::General
+        }
+    }
+
+    /// The coefficients of `e(ω) + δ(ω) / (ε·cond)` (non-negative), with
+    /// `eps_cond = ε·cond > 0`: the rounding-error magnitude plus the parts
+    /// left out, in the units of the bound `ε·cond·Σ e/|D|`.
+    fn error_polynomial(&self, eps_cond: f64) -> [f64; 4] {
+        let [d0, d1, d2] = self.dropped;
+        [
+            self.e[0] + d0 / eps_cond,
+            self.e[1] + d1 / eps_cond,
+            self.e[2] + d2 / eps_cond,
+            self.e[3],
+        ]
+    }
+
     /// The upper bound of `C² + D²` for `0 ≤ ω ≤ w_max`.
     fn ceiling(&self, w_max: f64) -> f64 {
         let r2 = (self.modulus + w_max) * (self.modulus + w_max);
@@ -110,11 +169,30 @@ impl Term {
             floor: lambda.re.powi(4),
             modulus: l,
             power: 2,
+            dropped: [0.0; 3],
         }
     }
 
     /// The term of one eigenvalue `λ` with numerators `p = [p0, p1, p2]`.
     fn single(lambda: C64, p: [C64; 3]) -> Self {
+        if lambda.im == 0.0 {
+            // A real eigenvalue of a real matrix has real residues; their
+            // imaginary parts are rounding, left out and counted as error.
+            return Term {
+                a: [p[0].re, 0.0, -p[2].re],
+                b: [0.0, p[1].re, 0.0, 0.0],
+                c0: -lambda.re,
+                c2: 0.0,
+                d0: 0.0,
+                d1: 1.0,
+                e: [p[0].norm(), p[1].norm(), p[2].norm(), 0.0],
+                res: 1.0 / lambda.norm_sqr(),
+                floor: lambda.re * lambda.re,
+                modulus: lambda.norm(),
+                power: 1,
+                dropped: [p[0].im.abs(), p[1].im.abs(), p[2].im.abs()],
+            };
+        }
         Term {
             // (p0 + iω p1 − ω² p2) / (iω − λ).
             a: [p[0].re, -p[1].im, -p[2].re],
@@ -128,6 +206,7 @@ impl Term {
             floor: lambda.re * lambda.re,
             modulus: lambda.norm(),
             power: 1,
+            dropped: [0.0; 3],
         }
     }
 }
@@ -135,7 +214,11 @@ impl Term {
 /// The terms of one response, ready to evaluate.
 #[derive(Debug, Clone)]
 pub(crate) struct ModalTerms {
+    /// The pairs, then the real terms, then the general ones.
     terms: Vec<Term>,
+    /// How many pairs and real terms lead `terms`.
+    pairs: usize,
+    reals: usize,
     /// Whether every denominator is at least `1/SAFE` at every frequency.
     floors_safe: bool,
     /// Whether some term can meet the resonance test.
@@ -218,7 +301,16 @@ impl ModalTerms {
                 None => terms.push(Term::single(lk, [p0[k], p1[k], p2[k]])),
             }
         }
+        terms.sort_by_key(|t| match t.kind() {
+            Kind::Pair => 0,
+            Kind::Real => 1,
+            Kind::General => 2,
+        });
+        let pairs = terms.iter().filter(|t| t.kind() == Kind::Pair).count();
+        let reals = terms.iter().filter(|t| t.kind() == Kind::Real).count();
         ModalTerms {
+            pairs,
+            reals,
             floors_safe: terms.iter().all(|t| t.floor >= 1.0 / SAFE),
             resonant: terms.iter().any(Term::can_resonate),
             terms,
@@ -229,8 +321,7 @@ impl ModalTerms {
     /// Pair terms and single terms.
     #[cfg(test)]
     fn counts(&self) -> (usize, usize) {
-        let pairs = self.terms.iter().filter(|t| t.c2 != 0.0).count();
-        (pairs, self.terms.len() - pairs)
+        (self.pairs, self.terms.len() - self.pairs)
     }
 
     /// The sum at each `ω ≥ 0` (rad/s) of `omegas`, with `eps_cond = ε·cond(V)`
@@ -240,9 +331,10 @@ impl ModalTerms {
         let mut out = Vec::with_capacity(omegas.len());
         let mut sums = [C64::new(0.0, 0.0); BLOCK];
         let mut trust = [Trust::Value; BLOCK];
+        let mut scratch = Vec::new();
         for w in omegas.chunks(BLOCK) {
             let sums = &mut sums[..w.len()];
-            self.evaluate_block(w, 1.0, eps_cond, limit, sums, &mut trust);
+            self.evaluate_block(w, 1.0, eps_cond, limit, sums, &mut trust, &mut scratch);
             out.extend(modal_values(sums, &trust, w.len()));
         }
         out
@@ -260,9 +352,10 @@ impl ModalTerms {
         let mut out = Vec::with_capacity(omegas.len());
         let mut sums = [C64::new(0.0, 0.0); BLOCK];
         let mut trust = [Trust::Value; BLOCK];
+        let mut scratch = Vec::new();
         for w in omegas.chunks(BLOCK) {
             let sums = &mut sums[..w.len()];
-            let op = self.block_op(w, 1.0, eps_cond, limit, sums, &mut trust);
+            let op = self.block_op(w, 1.0, eps_cond, limit, sums, &mut trust, &mut scratch);
             pulp::WithSimd::with_simd(op, simd);
             out.extend(modal_values(sums, &trust, w.len()));
         }
@@ -273,7 +366,10 @@ impl ModalTerms {
     /// most [`BLOCK`]; `to_omega = 2π` for frequencies in Hz), with
     /// `eps_cond = ε·cond(V)` and the accepted relative rounding error
     /// `limit`, into `sums` (same length as `freqs`), and how far each can be
-    /// trusted into `trust`. Returns whether every sum is trusted.
+    /// trusted into `trust`. Returns whether every sum is trusted. `scratch`
+    /// (each term's error polynomial and its block bound) is reused across
+    /// calls.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn evaluate_block(
         &self,
         freqs: &[f64],
@@ -282,13 +378,15 @@ impl ModalTerms {
         limit: f64,
         sums: &mut [C64],
         trust: &mut [Trust; BLOCK],
+        scratch: &mut Vec<ErrorTerm>,
     ) -> bool {
-        let op = self.block_op(freqs, to_omega, eps_cond, limit, sums, trust);
+        let op = self.block_op(freqs, to_omega, eps_cond, limit, sums, trust, scratch);
         // Compiled for the best instruction set the processor offers.
         self.arch.dispatch(op)
     }
 
     /// The work of [`ModalTerms::evaluate_block`], for any instruction set.
+    #[allow(clippy::too_many_arguments)]
     fn block_op<'a>(
         &'a self,
         freqs: &'a [f64],
@@ -297,6 +395,7 @@ impl ModalTerms {
         limit: f64,
         sums: &'a mut [C64],
         trust: &'a mut [Trust; BLOCK],
+        scratch: &'a mut Vec<ErrorTerm>,
     ) -> BlockSums<'a> {
         assert!(
             freqs.len() <= BLOCK && sums.len() == freqs.len(),
@@ -304,15 +403,18 @@ impl ModalTerms {
         );
         // Every denominator of the block provably in [1/SAFE, SAFE]: the
         // per-frequency range check is not needed.
-        // (Frequencies are finite and ≥ 0: a plain comparison vectorizes,
-        // `f64::max` with its NaN rule does not.)
-        let f_max = freqs
-            .iter()
-            .fold(0.0, |m: f64, &f| if f > m { f } else { m });
-        let w_max = to_omega * f_max;
+        let w_max = to_omega * largest(freqs);
         let proven = self.floors_safe && self.terms.iter().all(|t| t.ceiling(w_max) <= SAFE);
+        // Each term's error magnitude bounded by its value at w_max.
+        scratch.clear();
+        scratch.extend(self.terms.iter().map(|t| ErrorTerm {
+            coefficients: t.error_polynomial(eps_cond),
+        }));
         BlockSums {
             terms: &self.terms,
+            pairs: self.pairs,
+            reals: self.reals,
+            errors: scratch,
             freqs,
             to_omega,
             scale: self.terms.len() as f64 * eps_cond * eps_cond,
@@ -325,10 +427,38 @@ impl ModalTerms {
     }
 }
 
+/// A term's error magnitude `e(ω) + δ(ω)/(ε·cond)` as polynomial
+/// coefficients (see [`Term::error_polynomial`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ErrorTerm {
+    coefficients: [f64; 4],
+}
+
+/// The largest of `values` (finite, ≥ 0), in eight independent running
+/// maxima, so that the loop vectorizes instead of waiting on one chain.
+fn largest(values: &[f64]) -> f64 {
+    let mut m = [0.0f64; 8];
+    let chunks = values.chunks_exact(8);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (m, &v) in m.iter_mut().zip(c) {
+            *m = if v > *m { v } else { *m };
+        }
+    }
+    for &v in tail {
+        m[0] = if v > m[0] { v } else { m[0] };
+    }
+    m.iter().fold(0.0, |a: f64, &b| if b > a { b } else { a })
+}
+
 /// [`block_sums`] as a [`pulp::WithSimd`] operation, so that it is compiled
 /// (inlined) with the instruction set chosen at run time.
 struct BlockSums<'a> {
     terms: &'a [Term],
+    pairs: usize,
+    reals: usize,
+    /// Each term's error polynomial.
+    errors: &'a [ErrorTerm],
     freqs: &'a [f64],
     to_omega: f64,
     scale: f64,
@@ -371,6 +501,9 @@ fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
 ) -> bool {
     let BlockSums {
         terms,
+        pairs,
+        reals,
+        errors,
         freqs,
         to_omega,
         scale,
@@ -389,7 +522,7 @@ fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
         let n = chunk.len();
         // Missing lanes load as 0 Hz; their results are discarded.
         let w = simd.mul_f64s(simd.partial_load_f64s(chunk), simd.splat_f64s(to_omega));
-        let acc = chunk_sums::<S, CHECKED, NEAR>(simd, terms, w);
+        let acc = chunk_sums::<S, CHECKED, NEAR>(simd, terms, pairs, reals, errors, w);
         let n2 = simd.mul_add_f64s(acc.sr, acc.sr, simd.mul_f64s(acc.si, acc.si));
         // Written so that NaN fails every test.
         let mut ok = simd.less_than_or_equal_f64s(
@@ -459,36 +592,88 @@ struct LaneSums<V> {
     hi: V,
 }
 
-/// `(C, D, C² + D²)` of term `t` at `ω = w`, `w2 = ω²`.
+/// The kind of a term as a `const` parameter of the loops.
+const PAIR: u8 = 0;
+const REAL: u8 = 1;
+const GENERAL: u8 = 2;
+
+/// `(C, D, C² + D²)` of term `t` (of kind `K`) at `ω = w`, `w2 = ω²`.
 #[inline(always)]
-fn denominator<S: pulp::Simd>(simd: S, t: &Term, w: S::f64s, w2: S::f64s) -> [S::f64s; 3] {
-    let dre = simd.mul_add_f64s(simd.splat_f64s(t.c2), w2, simd.splat_f64s(t.c0));
-    let dim = simd.mul_add_f64s(simd.splat_f64s(t.d1), w, simd.splat_f64s(t.d0));
-    [
-        dre,
-        dim,
-        simd.mul_add_f64s(dre, dre, simd.mul_f64s(dim, dim)),
-    ]
+fn denominator<S: pulp::Simd, const K: u8>(
+    simd: S,
+    t: &Term,
+    w: S::f64s,
+    w2: S::f64s,
+) -> [S::f64s; 3] {
+    match K {
+        PAIR => {
+            let dre = simd.sub_f64s(simd.splat_f64s(t.c0), w2);
+            let dim = simd.mul_f64s(simd.splat_f64s(t.d1), w);
+            [
+                dre,
+                dim,
+                simd.mul_add_f64s(dre, dre, simd.mul_f64s(dim, dim)),
+            ]
+        }
+        // C = c0 and D = ω: C² + D² = ω² + c0² (`floor` = c0²).
+        REAL => [
+            simd.splat_f64s(t.c0),
+            w,
+            simd.add_f64s(w2, simd.splat_f64s(t.floor)),
+        ],
+        _ => {
+            let dre = simd.mul_add_f64s(simd.splat_f64s(t.c2), w2, simd.splat_f64s(t.c0));
+            let dim = simd.mul_add_f64s(simd.splat_f64s(t.d1), w, simd.splat_f64s(t.d0));
+            [
+                dre,
+                dim,
+                simd.mul_add_f64s(dre, dre, simd.mul_f64s(dim, dim)),
+            ]
+        }
+    }
 }
 
-/// `Σ c_k ω^k` by Horner's rule.
+/// `(A, B)` of term `t` (of kind `K`) at `ω = w`, `w2 = ω²`.
 #[inline(always)]
-fn poly<S: pulp::Simd, const N: usize>(simd: S, c: [f64; N], w: S::f64s) -> S::f64s {
-    let mut v = simd.splat_f64s(c[N - 1]);
-    for k in (0..N - 1).rev() {
-        v = simd.mul_add_f64s(v, w, simd.splat_f64s(c[k]));
+fn numerator<S: pulp::Simd, const K: u8>(
+    simd: S,
+    t: &Term,
+    w: S::f64s,
+    w2: S::f64s,
+) -> (S::f64s, S::f64s) {
+    let splat = |v: f64| simd.splat_f64s(v);
+    let a = simd.mul_add_f64s(splat(t.a[2]), w2, splat(t.a[0]));
+    match K {
+        PAIR => (
+            a,
+            simd.mul_f64s(w, simd.mul_add_f64s(splat(t.b[3]), w2, splat(t.b[1]))),
+        ),
+        REAL => (a, simd.mul_f64s(splat(t.b[1]), w)),
+        _ => {
+            let a = simd.mul_add_f64s(splat(t.a[1]), w, a);
+            let b = simd.mul_add_f64s(splat(t.b[3]), w, splat(t.b[2]));
+            let b = simd.mul_add_f64s(b, w, splat(t.b[1]));
+            (a, simd.mul_add_f64s(b, w, splat(t.b[0])))
+        }
     }
-    v
 }
 
 impl<V: Copy> LaneSums<V> {
-    /// Adds the `N` terms of `group` (`N ≥ 1`), their denominators inverted
-    /// with one division.
+    /// Adds the `N` terms of `group` (`N ≥ 1`, all of kind `K`, squared
+    /// error magnitudes from `errors`), their denominators inverted with one
+    /// division.
     #[inline(always)]
-    fn add_group<S: pulp::Simd<f64s = V>, const CHECKED: bool, const NEAR: bool, const N: usize>(
+    fn add_group<
+        S: pulp::Simd<f64s = V>,
+        const CHECKED: bool,
+        const NEAR: bool,
+        const K: u8,
+        const N: usize,
+    >(
         &mut self,
         simd: S,
         group: &[Term],
+        errors: &[ErrorTerm],
         w: V,
         w2: V,
     ) {
@@ -496,7 +681,7 @@ impl<V: Copy> LaneSums<V> {
         // (Loops, not closures: a closure would lose the target features.)
         let mut d = [[one; 3]; N];
         for g in 0..N {
-            d[g] = denominator(simd, &group[g], w, w2);
+            d[g] = denominator::<S, K>(simd, &group[g], w, w2);
         }
         let mut prefix = [one; N];
         for g in 1..N {
@@ -506,47 +691,68 @@ impl<V: Copy> LaneSums<V> {
         for g in (0..N).rev() {
             let inv = simd.mul_f64s(r, prefix[g]);
             r = simd.mul_f64s(r, d[g][2]);
-            self.add::<S, CHECKED, NEAR>(simd, &group[g], w, d[g], inv);
+            let t = &group[g];
+            let [dre, dim, den] = d[g];
+            let (nre, nim) = numerator::<S, K>(simd, t, w, w2);
+            let re = simd.mul_add_f64s(nre, dre, simd.mul_f64s(nim, dim));
+            let im = simd.mul_add_f64s(nim, dre, simd.neg_f64s(simd.mul_f64s(nre, dim)));
+            self.sr = simd.mul_add_f64s(re, inv, self.sr);
+            self.si = simd.mul_add_f64s(im, inv, self.si);
+            let c = errors[g].coefficients;
+            let e = simd.mul_add_f64s(simd.splat_f64s(c[3]), w, simd.splat_f64s(c[2]));
+            let e = simd.mul_add_f64s(e, w, simd.splat_f64s(c[1]));
+            let e = simd.mul_add_f64s(e, w, simd.splat_f64s(c[0]));
+            let e2 = simd.mul_f64s(e, e);
+            self.err = simd.mul_add_f64s(e2, inv, self.err);
+            if NEAR {
+                self.near = simd.min_f64s(simd.mul_f64s(den, simd.splat_f64s(t.res)), self.near);
+            }
+            if CHECKED {
+                self.lo = simd.min_f64s(den, self.lo);
+                self.hi = simd.max_f64s(den, self.hi);
+            }
         }
     }
 
-    /// Adds term `t` at `ω = w` with denominator `[C, D, C² + D²]` and
-    /// `inv = 1/(C² + D²)`.
+    /// Adds every term of `terms` (all of kind `K`) in groups of [`GROUP`],
+    /// then 2, then 1.
     #[inline(always)]
-    fn add<S: pulp::Simd<f64s = V>, const CHECKED: bool, const NEAR: bool>(
+    fn add_all<S: pulp::Simd<f64s = V>, const CHECKED: bool, const NEAR: bool, const K: u8>(
         &mut self,
         simd: S,
-        t: &Term,
+        terms: &[Term],
+        errors: &[ErrorTerm],
         w: V,
-        [dre, dim, d]: [V; 3],
-        inv: V,
+        w2: V,
     ) {
-        let nre = poly(simd, t.a, w);
-        let nim = poly(simd, t.b, w);
-        let e = poly(simd, t.e, w);
-        let re = simd.mul_add_f64s(nre, dre, simd.mul_f64s(nim, dim));
-        let im = simd.mul_add_f64s(nim, dre, simd.neg_f64s(simd.mul_f64s(nre, dim)));
-        self.sr = simd.mul_add_f64s(re, inv, self.sr);
-        self.si = simd.mul_add_f64s(im, inv, self.si);
-        self.err = simd.mul_add_f64s(simd.mul_f64s(e, e), inv, self.err);
-        if NEAR {
-            self.near = simd.min_f64s(simd.mul_f64s(d, simd.splat_f64s(t.res)), self.near);
+        let (mut rest, mut errors) = (terms, errors);
+        while rest.len() >= GROUP {
+            self.add_group::<S, CHECKED, NEAR, K, GROUP>(simd, rest, errors, w, w2);
+            (rest, errors) = (&rest[GROUP..], &errors[GROUP..]);
         }
-        if CHECKED {
-            self.lo = simd.min_f64s(d, self.lo);
-            self.hi = simd.max_f64s(d, self.hi);
+        if rest.len() >= 2 {
+            self.add_group::<S, CHECKED, NEAR, K, 2>(simd, rest, errors, w, w2);
+            (rest, errors) = (&rest[2..], &errors[2..]);
+        }
+        if !rest.is_empty() {
+            self.add_group::<S, CHECKED, NEAR, K, 1>(simd, rest, errors, w, w2);
         }
     }
 }
 
-/// Every term's contribution at the frequencies `w` (rad/s), the terms in
-/// groups of [`GROUP`] (then 2, then 1) whose denominators are inverted with
-/// one division: with prefix products `P_g = Π_{j < g} den_j`,
-/// `1/den_g = P_g / P_N · Π_{j > g} den_j`, taken from the last term back.
+/// Every term's contribution at the frequencies `w` (rad/s): the pairs
+/// (`terms[..pairs]`), the real terms (the next `reals`) and the general
+/// ones, each kind in groups of [`GROUP`] (then 2, then 1) whose
+/// denominators are inverted with one division: with prefix products
+/// `P_g = Π_{j < g} den_j`, `1/den_g = P_g / P_N · Π_{j > g} den_j`, taken
+/// from the last term back.
 #[inline(always)]
 fn chunk_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
     simd: S,
     terms: &[Term],
+    pairs: usize,
+    reals: usize,
+    errors: &[ErrorTerm],
     w: S::f64s,
 ) -> LaneSums<S::f64s> {
     let w2 = simd.mul_f64s(w, w);
@@ -560,20 +766,12 @@ fn chunk_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
         lo: inf,
         hi: zero,
     };
-    let mut rest = terms;
-    while rest.len() >= GROUP {
-        let (group, tail) = rest.split_at(GROUP);
-        acc.add_group::<S, CHECKED, NEAR, GROUP>(simd, group, w, w2);
-        rest = tail;
-    }
-    if rest.len() >= 2 {
-        let (group, tail) = rest.split_at(2);
-        acc.add_group::<S, CHECKED, NEAR, 2>(simd, group, w, w2);
-        rest = tail;
-    }
-    if !rest.is_empty() {
-        acc.add_group::<S, CHECKED, NEAR, 1>(simd, rest, w, w2);
-    }
+    let split = pairs + reals;
+    let (p, r, g) = (&terms[..pairs], &terms[pairs..split], &terms[split..]);
+    let (ep, er, eg) = (&errors[..pairs], &errors[pairs..split], &errors[split..]);
+    acc.add_all::<S, CHECKED, NEAR, PAIR>(simd, p, ep, w, w2);
+    acc.add_all::<S, CHECKED, NEAR, REAL>(simd, r, er, w, w2);
+    acc.add_all::<S, CHECKED, NEAR, GENERAL>(simd, g, eg, w, w2);
     acc
 }
 
@@ -732,5 +930,81 @@ mod tests {
         let got = terms.evaluate(&[1e3, 1e20], 1e-16, 1e-11);
         assert!(matches!(got[0], ModalValue::Value(_)), "{:?}", got[0]);
         assert_eq!(got[1], ModalValue::Cancelled);
+    }
+
+    /// A real eigenvalue's residues are summed without their imaginary
+    /// parts, which are counted in the error bound instead: rounding-sized
+    /// parts leave the value trusted and right, large ones make it untrusted.
+    #[test]
+    fn real_eigenvalue_residue_imaginary_parts_are_bounded_not_summed() {
+        let lambdas = [
+            C64::new(-5.0, 0.0),
+            C64::new(-0.5, 9.0),
+            C64::new(-0.5, -9.0),
+        ];
+        let omegas: Vec<f64> = (1..40).map(|i| 0.7 * i as f64).collect();
+        for (im, trusted) in [(1e-17, true), (1e-3, false)] {
+            let p0 = [C64::new(2.0, im), C64::new(0.4, -1.1), C64::new(0.4, 1.1)];
+            let z = [C64::new(0.0, 0.0); 3];
+            let terms = ModalTerms::new(&lambdas, &p0, &z, &z);
+            assert_eq!(terms.counts(), (1, 1));
+            assert_eq!(terms.reals, 1, "the real eigenvalue takes the real loop");
+            let got = terms.evaluate(&omegas, 1e-16, 1e-11);
+            for (w, v) in omegas.iter().zip(got) {
+                let want = term_by_term(&lambdas, [&p0, &z, &z], *w);
+                match v {
+                    ModalValue::Value(v) => {
+                        assert!(trusted, "Im p = {im}, ω = {w}: trusted {v}");
+                        assert!(
+                            (v - want).norm() < 1e-13 * want.norm(),
+                            "ω = {w}: {v} vs {want}"
+                        );
+                    }
+                    other => assert!(!trusted, "Im p = {im}, ω = {w}: {other:?}"),
+                }
+            }
+        }
+    }
+
+    /// Eigenvalues without a conjugate partner (as a complex model would
+    /// have) take the general loop, in groups of 4, 2 and 1, on every
+    /// instruction set.
+    #[test]
+    fn unpaired_complex_eigenvalues_take_the_general_loop() {
+        let omegas: Vec<f64> = (0..100).map(|i| 1.3 * i as f64).collect();
+        for n in [1, 3, 7] {
+            let (mut lambdas, [mut p0, mut p1, mut p2]) = random_terms(2, 1);
+            for k in 0..n {
+                let x = k as f64;
+                lambdas.push(C64::new(-1.0 - 0.3 * x, 12.0 + 17.0 * x));
+                p0.push(C64::new(0.5 - 0.1 * x, 0.2 + 0.05 * x));
+                p1.push(C64::new(0.01 * x, -0.02));
+                p2.push(C64::new(1e-4, 1e-4 * x));
+            }
+            let terms = ModalTerms::new(&lambdas, &p0, &p1, &p2);
+            assert_eq!(terms.counts(), (2, 1 + n));
+            assert_eq!(terms.terms.len() - terms.pairs - terms.reals, n);
+            let mut paths = vec![("dispatched", terms.evaluate(&omegas, 1e-16, 1e-11))];
+            paths.push((
+                "scalar",
+                terms.evaluate_with(pulp::Scalar::new(), &omegas, 1e-16, 1e-11),
+            ));
+            #[cfg(target_arch = "x86_64")]
+            if let Some(v3) = pulp::x86::V3::try_new() {
+                paths.push(("avx2", terms.evaluate_with(v3, &omegas, 1e-16, 1e-11)));
+            }
+            for (path, got) in paths {
+                for (w, v) in omegas.iter().zip(got) {
+                    let want = term_by_term(&lambdas, [&p0, &p1, &p2], *w);
+                    let ModalValue::Value(v) = v else {
+                        panic!("{n} {path}, ω = {w}: {v:?}");
+                    };
+                    assert!(
+                        (v - want).norm() < 1e-12 * want.norm(),
+                        "{n} {path}, ω = {w}: {v} vs {want}"
+                    );
+                }
+            }
+        }
     }
 }
