@@ -35,6 +35,11 @@ except ImportError:  # reported, not fatal
     control = None
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+# Repetitions of each FRF timing: best of 20, as in the Rust example, so that
+# neither side gets more chances at a quiet moment.
+FRF_REPS = 20
+# Repetitions of each 10^6-sample timing (best of 3, as in the Rust example).
+TIME_REPS = 3
 
 
 def best(reps, f):
@@ -117,15 +122,15 @@ def main():
             t = numpy_direct(m, np.array([2 * np.pi * f]))[0]
             assert abs(t - (re + 1j * im)) < 1e-8 * abs(t), (name, f, t, re, im)
         ss = scipy.signal.StateSpace(A, B, Cc, Dd)
-        t, (_, h_fr) = best(3, lambda: scipy.signal.freqresp(ss, w))
+        t, (_, h_fr) = best(FRF_REPS, lambda: scipy.signal.freqresp(ss, w))
         rows.append((f"frf/{name}_10k", "scipy.signal.freqresp", t, t_rust))
-        t, h = best(3, lambda: numpy_direct(m, w))
+        t, h = best(FRF_REPS, lambda: numpy_direct(m, w))
         rows.append((f"frf/{name}_10k", "numpy batched solve", t, t_rust))
         # Accuracy of the polynomial route against the direct solve.
         errors.append((name, float(np.max(np.abs(h_fr - h) / np.abs(h)))))
         if control is not None:
             cs = control.ss(A, B, Cc, Dd)
-            t, _ = best(3, lambda: control.frequency_response(cs, w))
+            t, _ = best(FRF_REPS, lambda: control.frequency_response(cs, w))
             rows.append((f"frf/{name}_10k", "control.frequency_response", t, t_rust))
 
     m = rust["models"]["4dof"]
@@ -136,7 +141,7 @@ def main():
     A, B, Cc, Dd = acceleration_ss(m)
     t_rust = rust["time_1e6_s"]
     ss = scipy.signal.StateSpace(A, B, Cc, Dd)
-    t, _ = best(1, lambda: scipy.signal.lsim(ss, u, tt, interp=True))
+    t, _ = best(TIME_REPS, lambda: scipy.signal.lsim(ss, u, tt, interp=True))
     rows.append(("time/1e6", "scipy.signal.lsim (FOH)", t, t_rust))
 
     def dlsim():
@@ -144,11 +149,11 @@ def main():
         dss = (phi, gam, Cc, Cc @ g2, dt)
         return scipy.signal.dlsim(dss, u)
 
-    t, _ = best(1, dlsim)
+    t, _ = best(TIME_REPS, dlsim)
     rows.append(("time/1e6", "scipy.signal.dlsim (exact FOH)", t, t_rust))
     if control is not None:
         cs = control.ss(A, B, Cc, Dd)
-        t, _ = best(1, lambda: control.forced_response(cs, tt, u))
+        t, _ = best(TIME_REPS, lambda: control.forced_response(cs, tt, u))
         rows.append(("time/1e6", "control.forced_response", t, t_rust))
 
     print(f"{'problem':<16} {'reference':<32} {'reference s':>12} {'wbv s':>12} {'ratio':>9}")
