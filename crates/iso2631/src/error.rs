@@ -89,6 +89,15 @@ pub enum Error {
         /// What is expected ("positive and finite", ...).
         expected: &'static str,
     },
+    /// An axis given to a [`crate::SedMeter`] made without it, or missing
+    /// from one made with it.
+    #[error("signal `{axis}`: {}", if *meter_has { "missing, but the meter was made with it" } else { "given, but the meter was made without it" })]
+    AxisPresence {
+        /// Which axis (`x`, `y`).
+        axis: &'static str,
+        /// Whether the meter was made with it.
+        meter_has: bool,
+    },
     /// Two signals that must be equally long are not.
     #[error("signal `{signal}` has {len} samples but `z` has {expected}")]
     LengthMismatch {

@@ -17,7 +17,8 @@
 //!   [`comfort_reactions`] (Annex C), [`directive_2002_44`], [`directive_a8`].
 //! - ISO 2631-5:2004: [`sed_2004`] → [`SedReport`] (`d_x`…`d_zd`, `s_e`, `s_ed`,
 //!   [`Risk`], `r_factor`, [`Edition`]), with its parts [`resample_to_160`],
-//!   [`lumbar_xy`], [`lumbar_z`], [`response_peaks`], [`acceleration_dose`], [`r_factor`].
+//!   [`lumbar_xy`], [`lumbar_z`], [`response_peaks`], [`acceleration_dose`], [`r_factor`];
+//!   in one pass over a stream of any length: [`SedMeter`].
 //! - ISO 2631-5:2018: [`spine_2018`] (vertical seat acceleration) or
 //!   [`spine_2018_from_peaks`] (given lumbar peaks) → [`Spine2018Report`]
 //!   (D_z, D_zd, S_d, R, injury probability; its own [`Edition`], never mixed
@@ -62,6 +63,7 @@ mod metrics;
 mod signal;
 mod spine;
 mod spine2018;
+mod spine_meter;
 mod weighting;
 
 pub use error::{Error, Result};
@@ -86,6 +88,7 @@ pub use spine::{
     acceleration_dose, lumbar_xy, lumbar_z, r_factor, resample_to_160, response_peaks, sed_2004,
     spine_2018_from_peaks,
 };
+pub use spine_meter::SedMeter;
 pub use spine2018::{
     RecordExtension, SPINE_2018_MIN_FS_HZ, SPINE_2018_SETTLING_S, seat_to_spine_2018,
     spinal_response_2018, spinal_response_2018_periodic, spine_2018,

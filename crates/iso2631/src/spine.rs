@@ -231,7 +231,7 @@ pub struct SedReport {
     pub exposure: Exposure,
 }
 
-fn butterworth4(fc_hz: f64, fs_hz: f64) -> Cascade {
+pub(crate) fn butterworth4(fc_hz: f64, fs_hz: f64) -> Cascade {
     let w = 2.0 * PI * fc_hz;
     let sections = [PI / 8.0, 3.0 * PI / 8.0]
         .iter()
@@ -309,30 +309,42 @@ pub fn lumbar_xy(seat_160hz: &[f64]) -> Vec<f64> {
 /// removed): the recurrent network of ISO 2631-5:2004 Annex D.4, started
 /// from rest (8 zero samples before the record, as in the standard's listing).
 pub fn lumbar_z(seat_160hz: &[f64]) -> Vec<f64> {
-    let w = &Z_MODEL_HIDDEN;
-    let big_w = &Z_MODEL_OUTPUT;
-    let mut out = Vec::with_capacity(seat_160hz.len());
-    let mut past_out = [0.0f64; 4]; // a_lz(t−1..t−4)
-    let mut past_in = [0.0f64; 8]; // a_sz(t−1..t−8)
-    for &a in seat_160hz {
+    let mut network = ZNetwork::default();
+    seat_160hz.iter().map(|&a| network.step(a)).collect()
+}
+
+/// The state of the recurrent network of ISO 2631-5:2004 Annex D.4: the
+/// last four outputs and the last eight inputs (zero: at rest).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ZNetwork {
+    /// `a_lz(t−1..t−4)`.
+    past_out: [f64; 4],
+    /// `a_sz(t−1..t−8)`.
+    past_in: [f64; 8],
+}
+
+impl ZNetwork {
+    /// The lumbar response to the next seat sample `a` (m/s², 160 Hz).
+    pub(crate) fn step(&mut self, a: f64) -> f64 {
+        let w = &Z_MODEL_HIDDEN;
+        let big_w = &Z_MODEL_OUTPUT;
         let mut y = big_w[7];
         for j in 0..7 {
             let mut u = w[12][j];
-            for k in 0..4 {
-                u += w[k][j] * past_out[k];
+            for (k, &out) in self.past_out.iter().enumerate() {
+                u += w[k][j] * out;
             }
-            for k in 0..8 {
-                u += w[k + 4][j] * past_in[k];
+            for (k, &input) in self.past_in.iter().enumerate() {
+                u += w[k + 4][j] * input;
             }
             y += big_w[j] * u.tanh();
         }
-        out.push(y);
-        past_out.copy_within(0..3, 1);
-        past_out[0] = y;
-        past_in.copy_within(0..7, 1);
-        past_in[0] = a;
+        self.past_out.copy_within(0..3, 1);
+        self.past_out[0] = y;
+        self.past_in.copy_within(0..7, 1);
+        self.past_in[0] = a;
+        y
     }
-    out
 }
 
 /// Peaks between consecutive zero crossings of a lumbar response (m/s²): in
@@ -341,10 +353,31 @@ pub fn lumbar_z(seat_160hz: &[f64]) -> Vec<f64> {
 /// both signs count and the magnitude is returned. The partial runs at the
 /// start and end of the record count too; exact zeros end a run.
 pub fn response_peaks(lumbar: &[f64], positive_only: bool) -> Vec<f64> {
-    let mut peaks = Vec::new();
-    let mut run_sign = 0i8;
-    let mut run_peak = 0.0f64;
-    for &v in lumbar {
+    let mut run = PeakRun::new(positive_only);
+    let mut peaks: Vec<f64> = lumbar.iter().filter_map(|&v| run.push(v)).collect();
+    peaks.extend(run.last());
+    peaks
+}
+
+/// The run of samples of one sign being scanned for its peak.
+#[derive(Debug, Clone)]
+pub(crate) struct PeakRun {
+    positive_only: bool,
+    sign: i8,
+    peak: f64,
+}
+
+impl PeakRun {
+    pub(crate) fn new(positive_only: bool) -> Self {
+        PeakRun {
+            positive_only,
+            sign: 0,
+            peak: 0.0,
+        }
+    }
+
+    /// The peak of the run that `v` ends, if it counts.
+    pub(crate) fn push(&mut self, v: f64) -> Option<f64> {
         let sign = if v > 0.0 {
             1
         } else if v < 0.0 {
@@ -352,19 +385,23 @@ pub fn response_peaks(lumbar: &[f64], positive_only: bool) -> Vec<f64> {
         } else {
             0
         };
-        if sign != run_sign {
-            if run_sign == 1 || (run_sign == -1 && !positive_only) {
-                peaks.push(run_peak);
-            }
-            run_sign = sign;
-            run_peak = 0.0;
-        }
-        run_peak = run_peak.max(v.abs());
+        let ended = if sign != self.sign {
+            let peak = self.last();
+            self.sign = sign;
+            self.peak = 0.0;
+            peak
+        } else {
+            None
+        };
+        self.peak = self.peak.max(v.abs());
+        ended
     }
-    if run_sign == 1 || (run_sign == -1 && !positive_only) {
-        peaks.push(run_peak);
+
+    /// The peak of the run in progress, if it counts (the partial run at
+    /// the end of a record).
+    pub(crate) fn last(&self) -> Option<f64> {
+        (self.sign == 1 || (self.sign == -1 && !self.positive_only)).then_some(self.peak)
     }
-    peaks
 }
 
 /// Acceleration dose `D = (Σ A_i⁶)^(1/6)` (m/s²) of response peaks (m/s²).
@@ -431,8 +468,6 @@ pub fn sed_2004(
     }
     exposure.validate()?;
     let measured_s = z.len() as f64 / fs_hz;
-    let daily_s = exposure.daily_hours * 3600.0;
-    let scale = (daily_s / measured_s).powf(1.0 / 6.0);
     let dose_xy = |s: Option<&[f64]>| -> Result<Option<f64>> {
         s.map(|s| {
             let r = resample_to_160(s, fs_hz)?;
@@ -444,6 +479,20 @@ pub fn sed_2004(
     let d_y = dose_xy(y)?;
     let z160 = resample_to_160(z, fs_hz)?;
     let d_z = acceleration_dose(&response_peaks(&lumbar_z(&z160), true));
+    sed_report([d_x, d_y], d_z, measured_s, exposure)
+}
+
+/// The 2004 report from the record's doses `D_x`, `D_y` (if measured), `D_z`
+/// (m/s²) and its duration (s).
+pub(crate) fn sed_report(
+    [d_x, d_y]: [Option<f64>; 2],
+    d_z: f64,
+    measured_s: f64,
+    exposure: Exposure,
+) -> Result<SedReport> {
+    exposure.validate()?;
+    let daily_s = exposure.daily_hours * 3600.0;
+    let scale = (daily_s / measured_s).powf(1.0 / 6.0);
     let combine = |dx: Option<f64>, dy: Option<f64>, dz: f64| {
         let t = |m: f64, d: Option<f64>| d.map_or(0.0, |d| (m * d).powi(6));
         (t(M_X, dx) + t(M_Y, dy) + t(M_Z, Some(dz))).powf(1.0 / 6.0)
