@@ -394,8 +394,8 @@ impl FrequencyResponse {
                 None => false,
             };
             let has_zero = block.iter().fold(false, |z, &f| z | (f == 0.0));
-            let transformed = !matches!(quantity, Quantity::Displacement { .. });
-            if all_trusted && !has_zero && !transformed {
+            let displacement = matches!(quantity, Quantity::Displacement { .. });
+            if all_trusted && !has_zero && displacement {
                 continue;
             }
             let omegas = &mut omegas[..len];
@@ -403,7 +403,7 @@ impl FrequencyResponse {
                 *w = 2.0 * PI * f;
             }
             // The quantity from the modal sum.
-            if !matches!(quantity, Quantity::Displacement { .. }) && !rigid {
+            if !displacement && !rigid {
                 for (v, &w) in result.iter_mut().zip(omegas.iter()) {
                     *v = (C64::new(kbb, w * cbb) - *v) / (-w * w);
                 }

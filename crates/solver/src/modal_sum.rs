@@ -19,8 +19,9 @@
 //! division (the product of the denominators, inverted once).
 //!
 //! Three kinds of term have their own loops, with the coefficients that are
-//! zero left out: conjugate pairs, real eigenvalues with real residues (the
-//! overdamped modes of a real system), and any other single eigenvalue.
+//! zero left out: conjugate pairs, real eigenvalues (the overdamped modes of
+//! a real system; the imaginary parts of their residues are rounding and are
+//! left out too), and any other single eigenvalue.
 //!
 //! Each frequency also gets a first-order bound on its rounding error,
 //! `ε · cond(V) · Σ_k e_k(ω) / |D_k(ω)|`, where `e_k` collects the magnitudes
