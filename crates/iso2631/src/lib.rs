@@ -26,7 +26,7 @@
 //!   (the analog H of Formula 1) and [`spinal_response_2018`] /
 //!   [`spinal_response_2018_periodic`] (Formula 2 by a real FFT, the record
 //!   continued as [`RecordExtension`] says; lowest rate
-//!   [`SPINE_2018_MIN_FS_HZ`]).
+//!   [`SPINE_2018_MIN_FS_HZ`]); in one pass over a stream: [`Spine2018Meter`].
 //! - Signals: [`sample_rate_from_times`] checks a time column (finite,
 //!   increasing, steps within 1 %) and gives the rate; [`check_finite`].
 //!
@@ -90,7 +90,7 @@ pub use spine::{
 };
 pub use spine_meter::SedMeter;
 pub use spine2018::{
-    RecordExtension, SPINE_2018_MIN_FS_HZ, SPINE_2018_SETTLING_S, seat_to_spine_2018,
-    spinal_response_2018, spinal_response_2018_periodic, spine_2018,
+    RecordExtension, SPINE_2018_MIN_FS_HZ, SPINE_2018_SETTLING_S, Spine2018Meter,
+    seat_to_spine_2018, spinal_response_2018, spinal_response_2018_periodic, spine_2018,
 };
 pub use weighting::{Weighting, WeightingParameters};

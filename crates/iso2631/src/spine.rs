@@ -635,10 +635,22 @@ pub fn spine_2018_from_peaks(
     if let Some(&p) = peaks_z.iter().find(|p| !(p.is_finite() && **p >= 0.0)) {
         return Err(bad("response peak (m/s²)", p, "finite and not negative"));
     }
+    spine_2018_report(acceleration_dose(peaks_z), measured_s, sex, exposure)
+}
+
+/// The 2018 report from the acceleration dose `(Σ A⁶)^(1/6)` (m/s²) of the
+/// positive response peaks of a record lasting `measured_s` (s, checked by
+/// the caller).
+pub(crate) fn spine_2018_report(
+    peak_dose: f64,
+    measured_s: f64,
+    sex: Sex,
+    exposure: Exposure,
+) -> Result<Spine2018Report> {
     check_exposure_2018(sex, &exposure)?;
     let (m_z, s_age, scale, shape) = sex.constants();
     let s_stat = 9.81 * m_z;
-    let d_z = 1.07 * acceleration_dose(peaks_z);
+    let d_z = 1.07 * peak_dose;
     let d_zd = d_z * (exposure.daily_hours * 3600.0 / measured_s).powf(1.0 / 6.0);
     let s_d = m_z * d_zd;
     let yearly = s_d * exposure.days_per_year.powf(1.0 / 6.0);

@@ -103,7 +103,7 @@ pub fn seat_to_spine_2018(freq_hz: f64) -> Complex64 {
 /// `5·10⁻¹²` of the largest input magnitude. For a steady periodic record
 /// with whole periods, [`spinal_response_2018_periodic`] avoids the start
 /// transient. Memory: about 3 `f64` per padded sample (the whole record is
-/// transformed at once).
+/// transformed at once; [`Spine2018Meter`] streams instead).
 ///
 /// # Errors
 /// [`Error::EmptySignal`], [`Error::NonFiniteSample`],
@@ -263,4 +263,222 @@ mod tests {
             assert!((n..m).all(|k| !smooth(k)), "n = {n}: {m} not the smallest");
         }
     }
+}
+
+/// ISO 2631-5:2018 from a vertical seat acceleration pushed in slices of any
+/// length: the spinal response of Formula 2 by overlap-save convolution with
+/// the impulse response of Formula 1 over [`SPINE_2018_SETTLING_S`] (its
+/// tail beyond holds `∫|h| < 5·10⁻¹²`), the positive peaks between zero
+/// crossings and their running `Σ A⁶`. The meter holds one transform block
+/// (about `2 × 4 s` of samples), never the record.
+///
+/// Its report equals [`spine_2018`] with [`RecordExtension::FromRest`] on the
+/// samples pushed so far, to the truncation of the impulse response and the
+/// discrete transforms (the whole-record transform periodizes the impulse
+/// response over the padded record length, the meter over its block).
+///
+/// ```
+/// use wbv_iso2631::{Exposure, RecordExtension, Sex, Spine2018Meter, spine_2018};
+///
+/// let fs = 1000.0;
+/// let z: Vec<f64> = (0..20_000)
+///     .map(|i| 6.0 * (2.0 * std::f64::consts::PI * 4.0 * i as f64 / fs).sin())
+///     .collect();
+/// let mut meter = Spine2018Meter::new(fs)?;
+/// for piece in z.chunks(1234) {
+///     meter.push(piece)?;
+/// }
+/// let streamed = meter.report(Sex::Male, Exposure::hours(8.0))?;
+/// let whole = spine_2018(&z, fs, RecordExtension::FromRest, Sex::Male, Exposure::hours(8.0))?;
+/// assert!((streamed.d_z - whole.d_z).abs() <= 1e-9 * whole.d_z);
+/// # Ok::<(), wbv_iso2631::Error>(())
+/// ```
+#[derive(Clone)]
+pub struct Spine2018Meter {
+    fs_hz: f64,
+    /// Samples pushed.
+    n: u64,
+    /// Impulse-response length `M` (samples).
+    taps: usize,
+    /// The impulse response's transform at the block length `N`, scaled by `1/N`.
+    fir: Vec<Complex64>,
+    forward: std::sync::Arc<dyn realfft::RealToComplex<f64>>,
+    inverse: std::sync::Arc<dyn realfft::ComplexToReal<f64>>,
+    /// `N` samples: the last `M − 1` inputs, then up to `N − M + 1` new ones.
+    block: Vec<f64>,
+    /// New samples in `block`.
+    filled: usize,
+    spectrum: Vec<Complex64>,
+    output: Vec<f64>,
+    run: crate::spine::PeakRun,
+    sum6: f64,
+}
+
+impl std::fmt::Debug for Spine2018Meter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Spine2018Meter")
+            .field("fs_hz", &self.fs_hz)
+            .field("n", &self.n)
+            .field("taps", &self.taps)
+            .field("block", &self.block.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Spine2018Meter {
+    /// A meter for a vertical seat acceleration sampled at `fs_hz` (Hz).
+    ///
+    /// # Errors
+    /// [`Error::InvalidSampleRate`], and [`Error::SampleRateTooLow`] below
+    /// [`SPINE_2018_MIN_FS_HZ`].
+    pub fn new(fs_hz: f64) -> Result<Spine2018Meter> {
+        check_sample_rate(fs_hz)?;
+        if fs_hz < SPINE_2018_MIN_FS_HZ {
+            return Err(Error::SampleRateTooLow {
+                item: "ISO 2631-5:2018 seat-to-spine response".to_string(),
+                fs_hz,
+                min_hz: SPINE_2018_MIN_FS_HZ,
+            });
+        }
+        let mut planner = RealFftPlanner::<f64>::new();
+        // The impulse response over the settling time: one period of the
+        // discrete transform of H sampled on that grid.
+        let taps = next_fast_len((SPINE_2018_SETTLING_S * fs_hz).ceil() as usize);
+        let h = impulse_response(&mut planner, taps, fs_hz);
+        let len = next_fast_len(4 * taps);
+        let forward = planner.plan_fft_forward(len);
+        let inverse = planner.plan_fft_inverse(len);
+        let mut padded = forward.make_input_vec();
+        padded[..taps].copy_from_slice(&h);
+        let mut fir = forward.make_output_vec();
+        if let Err(e) = forward.process(&mut padded, &mut fir) {
+            unreachable!("forward FFT of planned length {len}: {e}");
+        }
+        let scale = 1.0 / len as f64;
+        for bin in &mut fir {
+            *bin *= scale;
+        }
+        Ok(Spine2018Meter {
+            fs_hz,
+            n: 0,
+            taps,
+            fir,
+            block: forward.make_input_vec(),
+            spectrum: forward.make_output_vec(),
+            output: inverse.make_output_vec(),
+            forward,
+            inverse,
+            filled: 0,
+            run: crate::spine::PeakRun::new(true),
+            sum6: 0.0,
+        })
+    }
+
+    /// New samples one block takes.
+    fn step(&self) -> usize {
+        self.block.len() - (self.taps - 1)
+    }
+
+    /// Consumes the next vertical seat accelerations (m/s², positive upward,
+    /// gravity removed).
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteSample`] with the sample's index in the whole
+    /// stream; the meter is unchanged then.
+    pub fn push(&mut self, samples: &[f64]) -> Result<()> {
+        if let Some((i, &value)) = samples.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::NonFiniteSample {
+                signal: "z",
+                index: self.n as usize + i,
+                value,
+            });
+        }
+        let mut rest = samples;
+        while !rest.is_empty() {
+            let start = self.taps - 1 + self.filled;
+            let take = (self.block.len() - start).min(rest.len());
+            self.block[start..start + take].copy_from_slice(&rest[..take]);
+            self.filled += take;
+            rest = &rest[take..];
+            if self.filled == self.step() {
+                self.convolve(self.filled);
+                // The last M − 1 inputs become the next block's history.
+                let len = self.block.len();
+                self.block.copy_within(len - (self.taps - 1).., 0);
+                self.filled = 0;
+            }
+        }
+        self.n += samples.len() as u64;
+        Ok(())
+    }
+
+    /// Convolves the block (new samples beyond `filled` read as rest) and
+    /// scans the first `filled` outputs for peaks.
+    fn convolve(&mut self, filled: usize) {
+        let mut input = self.block.clone();
+        input[self.taps - 1 + filled..].fill(0.0);
+        if let Err(e) = self.forward.process(&mut input, &mut self.spectrum) {
+            unreachable!("forward FFT of a planned length: {e}");
+        }
+        for (bin, h) in self.spectrum.iter_mut().zip(&self.fir) {
+            *bin *= h;
+        }
+        if let Err(e) = self.inverse.process(&mut self.spectrum, &mut self.output) {
+            unreachable!("inverse FFT of a planned length: {e}");
+        }
+        let valid = &self.output[self.taps - 1..self.taps - 1 + filled];
+        for &v in valid {
+            if let Some(peak) = self.run.push(v) {
+                self.sum6 += peak.powi(6);
+            }
+        }
+    }
+
+    /// Samples pushed.
+    pub fn samples(&self) -> u64 {
+        self.n
+    }
+
+    /// The ISO 2631-5:2018 assessment of the record pushed so far (its end
+    /// continued by rest), as [`spine_2018_from_peaks`]; the meter keeps
+    /// running.
+    ///
+    /// # Errors
+    /// [`Error::EmptySignal`] before the first sample, and as
+    /// [`spine_2018_from_peaks`] for the exposure pattern.
+    pub fn report(&self, sex: Sex, exposure: Exposure) -> Result<Spine2018Report> {
+        if self.n == 0 {
+            return Err(Error::EmptySignal { signal: "z" });
+        }
+        let mut end = self.clone();
+        if end.filled > 0 {
+            end.convolve(end.filled);
+        }
+        let sum6 = end.sum6 + end.run.last().map_or(0.0, |peak| peak.powi(6));
+        let measured_s = self.n as f64 / self.fs_hz;
+        crate::spine::spine_2018_report(sum6.powf(1.0 / 6.0), measured_s, sex, exposure)
+    }
+}
+
+/// The impulse response of Formula 1 at `fs_hz` over `taps` samples: the
+/// inverse discrete transform of `H` sampled on that grid (its real part at
+/// the Nyquist bin, as in [`spinal_response_2018`]).
+fn impulse_response(planner: &mut RealFftPlanner<f64>, taps: usize, fs_hz: f64) -> Vec<f64> {
+    let inverse = planner.plan_fft_inverse(taps);
+    let mut spectrum = inverse.make_input_vec();
+    let df = fs_hz / taps as f64;
+    let last = spectrum.len() - 1;
+    for (k, bin) in spectrum.iter_mut().enumerate() {
+        let h = seat_to_spine_2018(k as f64 * df) / taps as f64;
+        *bin = if k == 0 || (k == last && taps % 2 == 0) {
+            Complex64::new(h.re, 0.0)
+        } else {
+            h
+        };
+    }
+    let mut h = inverse.make_output_vec();
+    if let Err(e) = inverse.process(&mut spectrum, &mut h) {
+        unreachable!("inverse FFT of planned length {taps}: {e}");
+    }
+    h
 }
