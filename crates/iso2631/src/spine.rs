@@ -260,16 +260,9 @@ pub(crate) fn butterworth4(fc_hz: f64, fs_hz: f64) -> Cascade {
 /// models need content up to 80 Hz).
 pub fn resample_to_160(signal: &[f64], fs_hz: f64) -> Result<Vec<f64>> {
     check_finite(signal, "signal")?;
-    check_sample_rate(fs_hz)?;
-    if ((fs_hz - SPINE_FS_HZ) / SPINE_FS_HZ).abs() < 1e-9 {
+    check_rate_2004(fs_hz)?;
+    if is_160_hz(fs_hz) {
         return Ok(signal.to_vec());
-    }
-    if fs_hz < SPINE_FS_HZ {
-        return Err(Error::SampleRateTooLow {
-            item: "ISO 2631-5 resampling to 160 Hz".to_string(),
-            fs_hz,
-            min_hz: SPINE_FS_HZ,
-        });
     }
     let mut filtered = vec![0.0; signal.len()];
     butterworth4(ANTI_ALIAS_HZ, fs_hz).process_into(signal, &mut filtered);
@@ -288,6 +281,25 @@ pub fn resample_to_160(signal: &[f64], fs_hz: f64) -> Result<Vec<f64>> {
             }
         })
         .collect())
+}
+
+/// Whether `fs_hz` is the models' 160 Hz (relative difference below 10⁻⁹):
+/// the samples are then used as they are.
+pub(crate) fn is_160_hz(fs_hz: f64) -> bool {
+    ((fs_hz - SPINE_FS_HZ) / SPINE_FS_HZ).abs() < 1e-9
+}
+
+/// A sampling rate the 2004 method can resample from (160 Hz or above).
+pub(crate) fn check_rate_2004(fs_hz: f64) -> Result<()> {
+    check_sample_rate(fs_hz)?;
+    if fs_hz < SPINE_FS_HZ && !is_160_hz(fs_hz) {
+        return Err(Error::SampleRateTooLow {
+            item: "ISO 2631-5 resampling to 160 Hz".to_string(),
+            fs_hz,
+            min_hz: SPINE_FS_HZ,
+        });
+    }
+    Ok(())
 }
 
 /// Lumbar response (m/s²) of the x or y seat acceleration (m/s², 160 Hz):

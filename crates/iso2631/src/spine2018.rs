@@ -172,14 +172,7 @@ fn response(
     name: &'static str,
 ) -> Result<Vec<f64>> {
     check_finite(signal, name)?;
-    check_sample_rate(fs_hz)?;
-    if fs_hz < SPINE_2018_MIN_FS_HZ {
-        return Err(Error::SampleRateTooLow {
-            item: "ISO 2631-5:2018 seat-to-spine response".to_string(),
-            fs_hz,
-            min_hz: SPINE_2018_MIN_FS_HZ,
-        });
-    }
+    check_rate_2018(fs_hz)?;
     let n = signal.len();
     let len = match extension {
         RecordExtension::Periodic => n,
@@ -332,14 +325,7 @@ impl Spine2018Meter {
     /// [`Error::InvalidSampleRate`], and [`Error::SampleRateTooLow`] below
     /// [`SPINE_2018_MIN_FS_HZ`].
     pub fn new(fs_hz: f64) -> Result<Spine2018Meter> {
-        check_sample_rate(fs_hz)?;
-        if fs_hz < SPINE_2018_MIN_FS_HZ {
-            return Err(Error::SampleRateTooLow {
-                item: "ISO 2631-5:2018 seat-to-spine response".to_string(),
-                fs_hz,
-                min_hz: SPINE_2018_MIN_FS_HZ,
-            });
-        }
+        check_rate_2018(fs_hz)?;
         let mut planner = RealFftPlanner::<f64>::new();
         // The impulse response over the settling time: one period of the
         // discrete transform of H sampled on that grid.
@@ -458,6 +444,19 @@ impl Spine2018Meter {
         let measured_s = self.n as f64 / self.fs_hz;
         crate::spine::spine_2018_report(sum6.powf(1.0 / 6.0), measured_s, sex, exposure)
     }
+}
+
+/// A sampling rate the 2018 seat-to-spine response supports.
+fn check_rate_2018(fs_hz: f64) -> Result<()> {
+    check_sample_rate(fs_hz)?;
+    if fs_hz < SPINE_2018_MIN_FS_HZ {
+        return Err(Error::SampleRateTooLow {
+            item: "ISO 2631-5:2018 seat-to-spine response".to_string(),
+            fs_hz,
+            min_hz: SPINE_2018_MIN_FS_HZ,
+        });
+    }
+    Ok(())
 }
 
 /// The impulse response of Formula 1 at `fs_hz` over `taps` samples: the

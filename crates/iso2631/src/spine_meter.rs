@@ -2,10 +2,9 @@
 
 use crate::error::{Error, Result};
 use crate::filter::{Biquad, Cascade};
-use crate::signal::check_sample_rate;
 use crate::spine::{
     ANTI_ALIAS_HZ, Exposure, PeakRun, SPINE_FS_HZ, SedReport, XY_MODEL_A, XY_MODEL_B, ZNetwork,
-    butterworth4, sed_report,
+    butterworth4, check_rate_2004, is_160_hz, sed_report,
 };
 
 /// A streaming [`crate::sed_2004`]: seat accelerations (m/s², gravity removed
@@ -86,9 +85,8 @@ struct Resampler {
 
 impl Resampler {
     fn new(fs_hz: f64) -> Self {
-        let same = ((fs_hz - SPINE_FS_HZ) / SPINE_FS_HZ).abs() < 1e-9;
         Resampler {
-            filter: (!same).then(|| butterworth4(ANTI_ALIAS_HZ, fs_hz)),
+            filter: (!is_160_hz(fs_hz)).then(|| butterworth4(ANTI_ALIAS_HZ, fs_hz)),
             ratio: fs_hz / SPINE_FS_HZ,
             m: 0,
             j: 0,
@@ -199,14 +197,7 @@ impl SedMeter {
     /// [`Error::InvalidSampleRate`], or [`Error::SampleRateTooLow`] below
     /// 160 Hz.
     pub fn new(fs_hz: f64, with_x: bool, with_y: bool) -> Result<SedMeter> {
-        check_sample_rate(fs_hz)?;
-        if fs_hz < SPINE_FS_HZ && ((fs_hz - SPINE_FS_HZ) / SPINE_FS_HZ).abs() >= 1e-9 {
-            return Err(Error::SampleRateTooLow {
-                item: "ISO 2631-5 resampling to 160 Hz".to_string(),
-                fs_hz,
-                min_hz: SPINE_FS_HZ,
-            });
-        }
+        check_rate_2004(fs_hz)?;
         Ok(SedMeter {
             fs_hz,
             n: 0,

@@ -856,6 +856,39 @@ mod tests {
         assert_eq!(got[0], ModalValue::Cancelled);
     }
 
+    /// The sums of `terms` on every instruction set this processor has
+    /// (dispatched, scalar, AVX2) against the term-by-term complex sum of
+    /// `lambdas` and `p`, to 1e-12 relative.
+    fn check_every_path(
+        label: &str,
+        terms: &ModalTerms,
+        lambdas: &[C64],
+        p: [&[C64]; 3],
+        omegas: &[f64],
+    ) {
+        let mut paths = vec![("dispatched", terms.evaluate(omegas, 1e-16, 1e-11))];
+        paths.push((
+            "scalar",
+            terms.evaluate_with(pulp::Scalar::new(), omegas, 1e-16, 1e-11),
+        ));
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = pulp::x86::V3::try_new() {
+            paths.push(("avx2", terms.evaluate_with(v3, omegas, 1e-16, 1e-11)));
+        }
+        for (path, got) in paths {
+            for (w, v) in omegas.iter().zip(got) {
+                let want = term_by_term(lambdas, p, *w);
+                let ModalValue::Value(v) = v else {
+                    panic!("{label} {path}, ω = {w}: {v:?}");
+                };
+                assert!(
+                    (v - want).norm() < 1e-12 * want.norm(),
+                    "{label} {path}, ω = {w}: {v} vs {want}"
+                );
+            }
+        }
+    }
+
     /// Terms with conjugate residues: `pairs` pairs and `singles` real
     /// eigenvalues, coefficients from a fixed sequence.
     fn random_terms(pairs: usize, singles: usize) -> (Vec<C64>, [Vec<C64>; 3]) {
@@ -897,27 +930,8 @@ mod tests {
             let (lambdas, [p0, p1, p2]) = random_terms(pairs, singles);
             let terms = ModalTerms::new(&lambdas, &p0, &p1, &p2);
             assert_eq!(terms.counts(), (pairs, singles));
-            let mut paths = vec![("dispatched", terms.evaluate(&omegas, 1e-16, 1e-11))];
-            paths.push((
-                "scalar",
-                terms.evaluate_with(pulp::Scalar::new(), &omegas, 1e-16, 1e-11),
-            ));
-            #[cfg(target_arch = "x86_64")]
-            if let Some(v3) = pulp::x86::V3::try_new() {
-                paths.push(("avx2", terms.evaluate_with(v3, &omegas, 1e-16, 1e-11)));
-            }
-            for (path, got) in paths {
-                for (w, v) in omegas.iter().zip(got) {
-                    let want = term_by_term(&lambdas, [&p0, &p1, &p2], *w);
-                    let ModalValue::Value(v) = v else {
-                        panic!("{pairs}+{singles} {path}, ω = {w}: {v:?}");
-                    };
-                    assert!(
-                        (v - want).norm() < 1e-12 * want.norm(),
-                        "{pairs}+{singles} {path}, ω = {w}: {v} vs {want}"
-                    );
-                }
-            }
+            let label = format!("{pairs}+{singles}");
+            check_every_path(&label, &terms, &lambdas, [&p0, &p1, &p2], &omegas);
         }
     }
 
@@ -985,27 +999,13 @@ mod tests {
             let terms = ModalTerms::new(&lambdas, &p0, &p1, &p2);
             assert_eq!(terms.counts(), (2, 1 + n));
             assert_eq!(terms.terms.len() - terms.pairs - terms.reals, n);
-            let mut paths = vec![("dispatched", terms.evaluate(&omegas, 1e-16, 1e-11))];
-            paths.push((
-                "scalar",
-                terms.evaluate_with(pulp::Scalar::new(), &omegas, 1e-16, 1e-11),
-            ));
-            #[cfg(target_arch = "x86_64")]
-            if let Some(v3) = pulp::x86::V3::try_new() {
-                paths.push(("avx2", terms.evaluate_with(v3, &omegas, 1e-16, 1e-11)));
-            }
-            for (path, got) in paths {
-                for (w, v) in omegas.iter().zip(got) {
-                    let want = term_by_term(&lambdas, [&p0, &p1, &p2], *w);
-                    let ModalValue::Value(v) = v else {
-                        panic!("{n} {path}, ω = {w}: {v:?}");
-                    };
-                    assert!(
-                        (v - want).norm() < 1e-12 * want.norm(),
-                        "{n} {path}, ω = {w}: {v} vs {want}"
-                    );
-                }
-            }
+            check_every_path(
+                &format!("{n} general"),
+                &terms,
+                &lambdas,
+                [&p0, &p1, &p2],
+                &omegas,
+            );
         }
     }
 }
