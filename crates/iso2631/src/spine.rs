@@ -302,16 +302,21 @@ pub(crate) fn check_rate_2004(fs_hz: f64) -> Result<()> {
     Ok(())
 }
 
-/// Lumbar response (m/s²) of the x or y seat acceleration (m/s², 160 Hz):
-/// the 2nd-order model of ISO 2631-5:2004 Annex D.3 ([`XY_MODEL_B`], [`XY_MODEL_A`]).
-pub fn lumbar_xy(seat_160hz: &[f64]) -> Vec<f64> {
-    let mut model = Cascade::new(vec![Biquad {
+/// The x/y lumbar model of Annex D.3 as a section at rest.
+pub(crate) fn xy_model() -> Cascade {
+    Cascade::new(vec![Biquad {
         b0: XY_MODEL_B[0],
         b1: XY_MODEL_B[1],
         b2: XY_MODEL_B[2],
         a1: XY_MODEL_A[1],
         a2: XY_MODEL_A[2],
-    }]);
+    }])
+}
+
+/// Lumbar response (m/s²) of the x or y seat acceleration (m/s², 160 Hz):
+/// the 2nd-order model of ISO 2631-5:2004 Annex D.3 ([`XY_MODEL_B`], [`XY_MODEL_A`]).
+pub fn lumbar_xy(seat_160hz: &[f64]) -> Vec<f64> {
+    let mut model = xy_model();
     let mut out = vec![0.0; seat_160hz.len()];
     model.process_into(seat_160hz, &mut out);
     out

@@ -192,17 +192,9 @@ fn response(
     if let Err(e) = forward.process(&mut buffer, &mut spectrum) {
         unreachable!("forward FFT of planned length {len}: {e}");
     }
-    let df = fs_hz / len as f64;
     let scale = 1.0 / len as f64;
-    let last = spectrum.len() - 1;
     for (k, bin) in spectrum.iter_mut().enumerate() {
-        let h = seat_to_spine_2018(k as f64 * df);
-        *bin *= if k == 0 || (k == last && len % 2 == 0) {
-            // DC and the Nyquist bin of a real signal are real.
-            Complex64::new(h.re * scale, 0.0)
-        } else {
-            h * scale
-        };
+        *bin *= discrete_h(k, len, fs_hz) * scale;
     }
     if let Err(e) = inverse.process(&mut spectrum, &mut buffer) {
         unreachable!("inverse FFT of planned length {len}: {e}");
@@ -301,6 +293,8 @@ pub struct Spine2018Meter {
     block: Vec<f64>,
     /// New samples in `block`.
     filled: usize,
+    /// The block as transformed (the transform overwrites its input).
+    input: Vec<f64>,
     spectrum: Vec<Complex64>,
     output: Vec<f64>,
     run: crate::spine::PeakRun,
@@ -350,6 +344,7 @@ impl Spine2018Meter {
             taps,
             fir,
             block: forward.make_input_vec(),
+            input: forward.make_input_vec(),
             spectrum: forward.make_output_vec(),
             output: inverse.make_output_vec(),
             forward,
@@ -401,9 +396,10 @@ impl Spine2018Meter {
     /// Convolves the block (new samples beyond `filled` read as rest) and
     /// scans the first `filled` outputs for peaks.
     fn convolve(&mut self, filled: usize) {
-        let mut input = self.block.clone();
+        let input = &mut self.input;
+        input.copy_from_slice(&self.block);
         input[self.taps - 1 + filled..].fill(0.0);
-        if let Err(e) = self.forward.process(&mut input, &mut self.spectrum) {
+        if let Err(e) = self.forward.process(input, &mut self.spectrum) {
             unreachable!("forward FFT of a planned length: {e}");
         }
         for (bin, h) in self.spectrum.iter_mut().zip(&self.fir) {
@@ -446,6 +442,18 @@ impl Spine2018Meter {
     }
 }
 
+/// `H` of Formula 1 at bin `k` of a real transform of `len` samples at
+/// `fs_hz`: DC and the Nyquist bin of an even length keep the real part (a
+/// real signal has real bins there).
+fn discrete_h(k: usize, len: usize, fs_hz: f64) -> Complex64 {
+    let h = seat_to_spine_2018(k as f64 * fs_hz / len as f64);
+    if k == 0 || (len % 2 == 0 && k == len / 2) {
+        Complex64::new(h.re, 0.0)
+    } else {
+        h
+    }
+}
+
 /// A sampling rate the 2018 seat-to-spine response supports.
 fn check_rate_2018(fs_hz: f64) -> Result<()> {
     check_sample_rate(fs_hz)?;
@@ -465,15 +473,8 @@ fn check_rate_2018(fs_hz: f64) -> Result<()> {
 fn impulse_response(planner: &mut RealFftPlanner<f64>, taps: usize, fs_hz: f64) -> Vec<f64> {
     let inverse = planner.plan_fft_inverse(taps);
     let mut spectrum = inverse.make_input_vec();
-    let df = fs_hz / taps as f64;
-    let last = spectrum.len() - 1;
     for (k, bin) in spectrum.iter_mut().enumerate() {
-        let h = seat_to_spine_2018(k as f64 * df) / taps as f64;
-        *bin = if k == 0 || (k == last && taps % 2 == 0) {
-            Complex64::new(h.re, 0.0)
-        } else {
-            h
-        };
+        *bin = discrete_h(k, taps, fs_hz) / taps as f64;
     }
     let mut h = inverse.make_output_vec();
     if let Err(e) = inverse.process(&mut spectrum, &mut h) {

@@ -1,10 +1,10 @@
 //! ISO 2631-5:2004 `S_ed` in one pass over a record of any length.
 
 use crate::error::{Error, Result};
-use crate::filter::{Biquad, Cascade};
+use crate::filter::Cascade;
 use crate::spine::{
-    ANTI_ALIAS_HZ, Exposure, PeakRun, SPINE_FS_HZ, SedReport, XY_MODEL_A, XY_MODEL_B, ZNetwork,
-    butterworth4, check_rate_2004, is_160_hz, sed_report,
+    ANTI_ALIAS_HZ, Exposure, PeakRun, SPINE_FS_HZ, SedReport, ZNetwork, butterworth4,
+    check_rate_2004, is_160_hz, sed_report, xy_model,
 };
 
 /// A streaming [`crate::sed_2004`]: seat accelerations (m/s², gravity removed
@@ -179,16 +179,6 @@ impl AxisDose {
     }
 }
 
-fn horizontal_model() -> Lumbar {
-    Lumbar::Horizontal(Cascade::new(vec![Biquad {
-        b0: XY_MODEL_B[0],
-        b1: XY_MODEL_B[1],
-        b2: XY_MODEL_B[2],
-        a1: XY_MODEL_A[1],
-        a2: XY_MODEL_A[2],
-    }]))
-}
-
 impl SedMeter {
     /// A meter for seat accelerations sampled at `fs_hz` (Hz, at least 160),
     /// z always, x and y if asked for.
@@ -201,8 +191,8 @@ impl SedMeter {
         Ok(SedMeter {
             fs_hz,
             n: 0,
-            x: with_x.then(|| AxisDose::new(fs_hz, horizontal_model(), false)),
-            y: with_y.then(|| AxisDose::new(fs_hz, horizontal_model(), false)),
+            x: with_x.then(|| AxisDose::new(fs_hz, Lumbar::Horizontal(xy_model()), false)),
+            y: with_y.then(|| AxisDose::new(fs_hz, Lumbar::Horizontal(xy_model()), false)),
             z: AxisDose::new(fs_hz, Lumbar::Vertical(ZNetwork::default()), true),
             resampled: Vec::new(),
             lumbar: Vec::new(),

@@ -536,6 +536,11 @@ mod tests {
         m.assemble().unwrap()
     }
 
+    /// The generalized force `Kb + iω Cb` of the first base, by DoF.
+    fn first_base_force(sys: &System, w: f64) -> impl Fn(usize) -> C64 + '_ {
+        move |i| C64::new(sys.input_stiffness[(i, 0)], w * sys.input_damping[(i, 0)])
+    }
+
     /// `(K − ω² M + iω C)⁻¹ (Kb + iω Cb)` of the first base by nalgebra's
     /// dense LU.
     fn dense_solution(sys: &System, w: f64) -> nalgebra::DVector<C64> {
@@ -546,9 +551,7 @@ mod tests {
                 w * sys.damping[(i, j)],
             )
         });
-        let rhs = nalgebra::DVector::from_fn(n, |i, _| {
-            C64::new(sys.input_stiffness[(i, 0)], w * sys.input_damping[(i, 0)])
-        });
+        let rhs = nalgebra::DVector::from_fn(n, |i, _| first_base_force(sys, w)(i));
         d.lu().solve(&rhs).unwrap()
     }
 
@@ -573,9 +576,7 @@ mod tests {
         for f in [0.3, 2.0, 5.5, 17.0, 80.0] {
             let w = 2.0 * std::f64::consts::PI * f;
             let dense = dense_solution(&sys, w);
-            let rhs =
-                |i: usize| C64::new(sys.input_stiffness[(i, 0)], w * sys.input_damping[(i, 0)]);
-            let x = band.solve(w, rhs, &mut work).unwrap();
+            let x = band.solve(w, first_base_force(&sys, w), &mut work).unwrap();
             for i in 0..n {
                 assert!(
                     (x[i] - dense[i]).norm() <= 1e-12 * dense.norm(),
@@ -686,10 +687,10 @@ mod tests {
             }
             for (path, (out, ok)) in paths {
                 for (l, &w) in omegas.iter().enumerate() {
-                    let rhs = |i: usize| {
-                        C64::new(sys.input_stiffness[(i, 0)], w * sys.input_damping[(i, 0)])
-                    };
-                    let want = band.solve(w, rhs, &mut single).unwrap().to_vec();
+                    let want = band
+                        .solve(w, first_base_force(&sys, w), &mut single)
+                        .unwrap()
+                        .to_vec();
                     assert!(ok[l], "{path}: ω = {w}");
                     let scale = want.iter().map(|v| v.norm()).fold(0.0, f64::max);
                     for i in 0..n {

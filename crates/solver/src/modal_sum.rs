@@ -73,10 +73,13 @@ struct Term {
     /// Magnitudes of the numerator parts left out (`δ0 + δ1 ω + δ2 ω²`): the
     /// imaginary parts of a real eigenvalue's residues, which are rounding.
     dropped: [f64; 3],
+    /// The loop that sums it.
+    kind: Kind,
 }
 
-/// Which loop sums a term (the coefficients each one may leave out).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which loop sums a term (the coefficients each one may leave out), in
+/// the order the loops run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Kind {
     /// A conjugate pair: `a1 = b0 = b2 = d0 = 0`, `c2 = −1`.
     Pair,
@@ -88,30 +91,6 @@ enum Kind {
 }
 
 impl Term {
-    /// The loop that sums this term.
-    fn kind(&self) -> Kind {
-        let zero = |v: f64| v.to_bits() == 0 || v.to_bits() == (-0.0f64).to_bits();
-        let pair = self.c2.to_bits() == (-1.0f64).to_bits()
-            && zero(self.a[1])
-            && zero(self.b[0])
-            && zero(self.b[2])
-            && zero(self.d0);
-        let real = zero(self.c2)
-            && self.d1.to_bits() == 1.0f64.to_bits()
-            && zero(self.a[1])
-            && zero(self.b[0])
-            && zero(self.b[2])
-            && zero(self.b[3])
-            && zero(self.d0);
-        if pair {
-            Kind::Pair
-        } else if real {
-            Kind::Real
-        } else {
-            Kind::General
-        }
-    }
-
     /// The coefficients of `e(ω) + δ(ω) / (ε·cond)` (non-negative), with
     /// `eps_cond = ε·cond > 0`: the rounding-error magnitude plus the parts
     /// left out, in the units of the bound `ε·cond·Σ e/|D|`.
@@ -171,33 +150,20 @@ impl Term {
             modulus: l,
             power: 2,
             dropped: [0.0; 3],
+            kind: Kind::Pair,
         }
     }
 
     /// The term of one eigenvalue `λ` with numerators `p = [p0, p1, p2]`.
     fn single(lambda: C64, p: [C64; 3]) -> Self {
-        if lambda.im == 0.0 {
-            // A real eigenvalue of a real matrix has real residues; their
-            // imaginary parts are rounding, left out and counted as error.
-            return Term {
-                a: [p[0].re, 0.0, -p[2].re],
-                b: [0.0, p[1].re, 0.0, 0.0],
-                c0: -lambda.re,
-                c2: 0.0,
-                d0: 0.0,
-                d1: 1.0,
-                e: [p[0].norm(), p[1].norm(), p[2].norm(), 0.0],
-                res: 1.0 / lambda.norm_sqr(),
-                floor: lambda.re * lambda.re,
-                modulus: lambda.norm(),
-                power: 1,
-                dropped: [p[0].im.abs(), p[1].im.abs(), p[2].im.abs()],
-            };
-        }
+        // A real eigenvalue of a real matrix has real residues; their
+        // imaginary parts are rounding, left out and counted as error.
+        let real = lambda.im == 0.0;
+        let im = |z: C64| if real { 0.0 } else { z.im };
         Term {
             // (p0 + iω p1 − ω² p2) / (iω − λ).
-            a: [p[0].re, -p[1].im, -p[2].re],
-            b: [p[0].im, p[1].re, -p[2].im, 0.0],
+            a: [p[0].re, -im(p[1]), -p[2].re],
+            b: [im(p[0]), p[1].re, -im(p[2]), 0.0],
             c0: -lambda.re,
             c2: 0.0,
             d0: -lambda.im,
@@ -207,7 +173,12 @@ impl Term {
             floor: lambda.re * lambda.re,
             modulus: lambda.norm(),
             power: 1,
-            dropped: [0.0; 3],
+            dropped: if real {
+                [p[0].im.abs(), p[1].im.abs(), p[2].im.abs()]
+            } else {
+                [0.0; 3]
+            },
+            kind: if real { Kind::Real } else { Kind::General },
         }
     }
 }
@@ -302,13 +273,9 @@ impl ModalTerms {
                 None => terms.push(Term::single(lk, [p0[k], p1[k], p2[k]])),
             }
         }
-        terms.sort_by_key(|t| match t.kind() {
-            Kind::Pair => 0,
-            Kind::Real => 1,
-            Kind::General => 2,
-        });
-        let pairs = terms.iter().filter(|t| t.kind() == Kind::Pair).count();
-        let reals = terms.iter().filter(|t| t.kind() == Kind::Real).count();
+        terms.sort_by_key(|t| t.kind);
+        let pairs = terms.iter().filter(|t| t.kind == Kind::Pair).count();
+        let reals = terms.iter().filter(|t| t.kind == Kind::Real).count();
         ModalTerms {
             pairs,
             reals,
