@@ -15,11 +15,11 @@ use rayon::prelude::*;
 use wbv_mdof::System;
 
 use crate::band::{BandSystem, BandWork, LANE_BATCH, LaneWork};
+use crate::diagonal::{Diagonal, diagonalize, norm1};
 use crate::error::{Error, Result, check_freqs, input_index, output_index};
 use crate::modal_sum::{BLOCK, ErrorTerm, ModalTerms, Trust};
 use crate::state::{
-    BalancedState, C64, RIGID_TOLERANCE, base_condensation, damping_residual, eigen,
-    static_influence,
+    BalancedState, C64, RIGID_TOLERANCE, base_condensation, damping_residual, static_influence,
 };
 
 /// Largest eigenvector condition number (1-norm, unit columns) for which the
@@ -163,27 +163,26 @@ impl FrequencyResponse {
             band: OnceLock::new(),
             lane_solves: true,
         };
-        let Ok((lambdas, mut v)) = eigen(&state.a) else {
-            return Ok(direct);
-        };
-        for mut col in v.column_iter_mut() {
-            let norm = col.norm();
-            if norm > 0.0 {
-                col /= C64::new(norm, 0.0);
-            }
-        }
-        let Some(w) = v.clone().lu().try_inverse() else {
+        let Some(Diagonal {
+            lambdas,
+            v,
+            w,
+            inverse_residual,
+        }) = diagonalize(&state)
+        else {
             return Ok(direct);
         };
         let condition = norm1(&v) * norm1(&w);
-        // ‖V Λ V⁻¹ − A‖ = ‖(V Λ − A V) V⁻¹‖ ≤ ‖A V − V Λ‖ ‖V⁻¹‖: the
-        // eigenpair residual (two real products) bounds the reconstruction.
+        // V Λ W − A = (V Λ − A V) W + A (V W − I): the eigenpair residual
+        // (two real products) and the inverse's residual bound the
+        // reconstruction.
         let av_re = &state.a * v.map(|z| z.re);
         let av_im = &state.a * v.map(|z| z.im);
         let residual = DMatrix::from_fn(v.nrows(), v.ncols(), |i, k| {
             C64::new(av_re[(i, k)], av_im[(i, k)]) - v[(i, k)] * lambdas[k]
         });
-        let reconstruction = norm1(&residual) * norm1(&w) / norm1_real(&state.a);
+        let a_norm = norm1_real(&state.a);
+        let reconstruction = norm1(&residual) * norm1(&w) / a_norm + inverse_residual;
         if !(condition <= CONDITION_LIMIT && reconstruction <= RECONSTRUCTION_LIMIT) {
             return Ok(FrequencyResponse {
                 condition,
@@ -573,14 +572,6 @@ pub(crate) fn is_rigid(sys: &System, influence: &DMatrix<f64>, b: usize) -> bool
 fn norm1_real(a: &DMatrix<f64>) -> f64 {
     a.column_iter()
         .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
-        .fold(0.0, f64::max)
-}
-
-/// The 1-norm of a complex matrix (moduli as `√(re² + im²)`: the entries
-/// here are far from overflow, and `hypot` would cost more than the rest).
-fn norm1(a: &DMatrix<C64>) -> f64 {
-    a.column_iter()
-        .map(|c| c.iter().map(|x| x.norm_sqr().sqrt()).sum::<f64>())
         .fold(0.0, f64::max)
 }
 

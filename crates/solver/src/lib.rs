@@ -62,6 +62,7 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 
 mod band;
+mod diagonal;
 mod error;
 mod fit;
 mod frf;

@@ -168,6 +168,59 @@ fn fixture_models_match_direct_solve() {
     }
 }
 
+/// Repeated eigenvalues (two identical bodies side by side on one seat) and
+/// a damping matrix made unsymmetric by hand: neither has the structure the
+/// fast diagonalization relies on, and both still take the modal sum and
+/// equal the direct solve.
+#[test]
+fn repeated_modes_and_unsymmetric_damping_match_direct_solve() {
+    let freqs = log_grid(0.1, 100.0, 300);
+    let mut twins = Model::new("twins");
+    twins.bases.push(Base::new("seat"));
+    for name in ["left", "right"] {
+        twins.bodies.push(Body::new(name, 20.0, &[Dof::Z]));
+        twins.elements.push(Element::new(
+            &format!("{name}.k"),
+            name,
+            "seat",
+            2.0e4,
+            150.0,
+        ));
+        let head = format!("{name}.head");
+        twins.bodies.push(Body::new(&head, 5.0, &[Dof::Z]));
+        twins.elements.push(Element::new(
+            &format!("{name}.neck"),
+            head.as_str(),
+            name,
+            8.0e3,
+            40.0,
+        ));
+    }
+    let sys = twins.assemble().unwrap();
+    assert_eq!(
+        FrequencyResponse::new(&sys).unwrap().method(),
+        FrfMethod::Modal
+    );
+    check_against_direct("twins", &sys, &freqs);
+
+    let mut sys = wei_2000().assemble().unwrap();
+    sys.damping[(0, 1)] += 0.2 * sys.damping[(0, 0)].abs();
+    assert_eq!(
+        FrequencyResponse::new(&sys).unwrap().method(),
+        FrfMethod::Modal
+    );
+    let frf = FrequencyResponse::new(&sys).unwrap();
+    for out in &sys.dof_labels {
+        let a = frf.transmissibility("seat", out, &freqs).unwrap();
+        let b = direct_transmissibility(&sys, "seat", out, &freqs).unwrap();
+        assert!(
+            max_rel(&a, &b) < 1e-9,
+            "unsymmetric {out}: {:e}",
+            max_rel(&a, &b)
+        );
+    }
+}
+
 #[test]
 fn benchmark_chain_fixture_is_the_chain_rule() {
     // fixtures/models/chain_24dof.json (written by benches/scripts/chain_24dof.py,
