@@ -45,9 +45,19 @@ const SIMPLE_PIVOT: f64 = 1e-8;
 /// way (LAPACK's `dlahqr` allows 30).
 const SWEEPS_PER_EIGENVALUE: usize = 30;
 
-/// `A = V Λ W` by the symmetric route when it applies, else by the general
-/// one; `None` when the general eigen solver fails or `V` is singular.
+/// Most DoFs for which the symmetric route is tried. Planning chains of
+/// n bodies (best of 200): symmetric 10.5 / 51 / 327 / 1129 µs against
+/// general 22.8 / 88 / 365 / 1010 µs for n = 4 / 8 / 16 / 24 (its `2n × 2n`
+/// products `V W` and the Schur vectors grow faster than faer's solver).
+const SYMMETRIC_MAX_DOFS: usize = 16;
+
+/// `A = V Λ W` by the symmetric route when it applies (and the system has at
+/// most [`SYMMETRIC_MAX_DOFS`] DoFs), else by the general one; `None` when
+/// the general eigen solver fails or `V` is singular.
 pub(crate) fn diagonalize(state: &BalancedState) -> Option<Diagonal> {
+    if state.a.nrows() > 2 * SYMMETRIC_MAX_DOFS {
+        return general(&state.a);
+    }
     symmetric(state).or_else(|| general(&state.a))
 }
 
@@ -106,7 +116,9 @@ pub(crate) fn symmetric(state: &BalancedState) -> Option<Diagonal> {
         let p = null_vector(&mut q, size)?;
         // v = [s p; λ p] with unit 2-norm; u = [−K̃ p / (s λ); p].
         let scale = 1.0 / (p.norm_squared() * (s * s + lambda.norm_sqr())).sqrt();
-        let kp = kt.map(|x| C64::new(x, 0.0)) * &p;
+        let kp = DVector::from_fn(n, |i, _| {
+            (0..n).fold(C64::new(0.0, 0.0), |acc, j| acc + p[j] * kt[(i, j)])
+        });
         let mut dot = C64::new(0.0, 0.0);
         for i in 0..n {
             let (top, bottom) = (p[i] * (s * scale), p[i] * (lambda * scale));
@@ -173,7 +185,7 @@ fn null_vector(q: &mut DMatrix<C64>, size: f64) -> Option<DVector<C64>> {
                 }
             }
         }
-        if !(best > floor) {
+        if best.partial_cmp(&floor) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         q.swap_rows(k, pi);

@@ -17,7 +17,7 @@ use wbv_mdof::System;
 use crate::band::{BandSystem, BandWork, LANE_BATCH, LaneWork};
 use crate::diagonal::{Diagonal, diagonalize, norm1};
 use crate::error::{Error, Result, check_freqs, input_index, output_index};
-use crate::modal_sum::{BLOCK, ErrorTerm, ModalTerms, Trust};
+use crate::modal_sum::{BLOCK, BlockScratch, ModalTerms, Trust};
 use crate::state::{
     BalancedState, C64, RIGID_TOLERANCE, base_condensation, damping_residual, static_influence,
 };
@@ -50,20 +50,29 @@ pub enum FrfMethod {
 /// frequencies.
 ///
 /// The first-order state matrix (mass-normalized, balanced) is diagonalized
-/// once, `A = V Λ V⁻¹` (faer's general eigen solver). Each response is then a
-/// sum of `2n` modal terms `residue / (iω − λ)`, summed per conjugate pair as
-/// one real second-order term and evaluated for blocks of frequencies at once.
+/// once, `A = V Λ V⁻¹`. For symmetric stiffness and damping (every assembled
+/// model) of up to 16 DoFs the eigenvalues come from the real Schur form and
+/// each eigenvector from the `n × n` quadratic eigenproblem, with `V⁻¹` in
+/// closed form from the left eigenvectors; otherwise (and when that route
+/// meets a repeated eigenvalue) from faer's general eigen solver and an LU
+/// inverse. Each response is then a sum of `2n` modal terms
+/// `residue / (iω − λ)`, summed per conjugate pair as one real second-order
+/// term and evaluated for blocks of frequencies at once; up to eight such
+/// terms are also combined into one rational function `N(iω)/D(iω)`, used at
+/// every frequency where its own rounding bound allows.
 /// When the eigenvectors are poorly conditioned (`cond₁(V) > 1e6`, or the
-/// bound `‖A V − V Λ‖₁ ‖V⁻¹‖₁ / ‖A‖₁` on the reconstruction error of `A`
-/// exceeds 1e-11) the planner falls back to a
+/// bound `‖A V − V Λ‖₁ ‖V⁻¹‖₁ / ‖A‖₁ + ‖I − V V⁻¹‖₁` on the reconstruction
+/// error of `A` exceeds 1e-11) the planner falls back to a
 /// direct solve per frequency, and it solves single frequencies directly where
 /// a first-order bound on the modal sum's rounding error exceeds 1e-11 of the
 /// result (the deep roll-off of long chains).
 ///
 /// The modal sums run in the processor's widest vector instructions (chosen
-/// at run time); grids of 2048 frequencies or more are evaluated in pieces
-/// on rayon's thread pool (`RAYON_NUM_THREADS=1` keeps them on one thread),
-/// with the same result to the last bit as the serial loop.
+/// at run time); grids of 2048 frequencies or more are evaluated in one piece
+/// per thread of rayon's pool (`RAYON_NUM_THREADS=1` keeps them on one
+/// thread), with the same result to the last bit as one thread. A grid cut
+/// into slices gives the same values to rounding (within 1e-11), not always
+/// to the last bit: blocks start at the start of each call.
 ///
 /// The direct solve is Gaussian elimination with partial pivoting of
 /// `K − ω² M + iω C` in band storage, after a reverse Cuthill–McKee reordering
@@ -114,13 +123,10 @@ struct Residues {
     p2: Vec<C64>,
 }
 
-/// Grids of at least this many frequencies are evaluated in parallel, in
-/// pieces of [`PARALLEL_PIECE`] (below it the thread hand-off costs more than
-/// it saves).
+/// Grids of at least this many frequencies are evaluated in parallel, one
+/// piece per thread of rayon's pool (below it the thread hand-off costs more
+/// than it saves).
 const PARALLEL_MIN_FREQS: usize = 2048;
-
-/// Frequencies per parallel piece.
-const PARALLEL_PIECE: usize = 1024;
 
 /// One response request, shared by the pieces of a parallel evaluation.
 struct Job<'a> {
@@ -344,9 +350,15 @@ impl FrequencyResponse {
         if freqs_hz.len() >= PARALLEL_MIN_FREQS && rayon::current_num_threads() > 1 {
             // Pieces in parallel; the first error in frequency order wins,
             // as in the serial loop.
+            // One piece per thread (whole blocks): measured 1.3× faster on
+            // two threads than pieces of 1024, which pay a hand-off each.
+            let piece = freqs_hz
+                .len()
+                .div_ceil(rayon::current_num_threads())
+                .next_multiple_of(BLOCK);
             let outcomes: Vec<Result<()>> = freqs_hz
-                .par_chunks(PARALLEL_PIECE)
-                .zip(result.par_chunks_mut(PARALLEL_PIECE))
+                .par_chunks(piece)
+                .zip(result.par_chunks_mut(piece))
                 .map(|(freqs, out)| self.evaluate_into(&job, freqs, out))
                 .collect();
             outcomes.into_iter().collect::<Result<()>>()?;
@@ -369,7 +381,7 @@ impl FrequencyResponse {
         let mut work: Option<BandWork> = None;
         let mut omegas = [0.0; BLOCK];
         let mut trust = [Trust::Cancelled; BLOCK];
-        let mut scratch: Vec<ErrorTerm> = Vec::new();
+        let mut scratch = BlockScratch::default();
         // The base's own dynamic stiffness `Kbb + iω Cbb` (apparent mass of
         // a base that does not carry the system rigidly).
         let (kbb, cbb) = (

@@ -69,6 +69,7 @@ mod frf;
 mod modal_sum;
 mod modes;
 mod peak;
+mod rational;
 mod state;
 mod time;
 mod welch;

@@ -27,20 +27,35 @@
 //! `ε · cond(V) · Σ_k e_k(ω) / |D_k(ω)|`, where `e_k` collects the magnitudes
 //! entering term `k`'s numerator (for a real eigenvalue also the rounding
 //! left out of its residues). The sum of quotients is bounded without a
-//! square root by Cauchy–Schwarz, `(Σ e_k/|D_k|)² ≤ N Σ e_k²/|D_k|²`. The
-//! value and the verdict at a frequency depend on nothing but that
-//! frequency.
+//! square root by Cauchy–Schwarz, `(Σ e_k/|D_k|)² ≤ N Σ e_k²/|D_k|²`. A
+//! block of frequencies first tries one bound for all of them (each term's
+//! error magnitude at the block's highest frequency over its least
+//! denominator in the block's range); only when that does not clear every
+//! frequency are the frequencies' own bounds summed, and they decide.
+//!
+//! Up to [`rational::MAX_TERMS`] pairs and real eigenvalues are also
+//! combined into one rational function (see [`crate::rational`]), tried
+//! first: a frequency takes its value where the rational function's own
+//! rounding bound and the block's modal error bound together stay within the
+//! accepted error, and the term-by-term sum elsewhere. Value and verdict at a
+//! frequency depend only on that frequency and the block it falls in
+//! (blocks of [`BLOCK`] from the start of the grid).
 
+use crate::rational::{self, Rational};
 use crate::state::C64;
 
 /// Frequencies per block (stack arrays of the callers' loops).
-pub(crate) const BLOCK: usize = 64;
+pub(crate) const BLOCK: usize = 256;
 
 /// Terms whose denominators share one division.
 const GROUP: usize = 4;
 
 /// `|s − λ|² ≤ RESONANCE · |λ|²` is treated as an undamped resonance.
 const RESONANCE: f64 = 1e-30;
+
+/// The block's error bound is inflated by this factor to cover the rounding
+/// of the per-frequency denominators it stands for.
+const BLOCK_BOUND_MARGIN: f64 = 1.0 + 1e-6;
 
 /// Denominators within `[1/SAFE, SAFE]` keep every product of a group (at
 /// most `SAFE^GROUP = 1e280`) and its inverse clear of overflow and
@@ -75,6 +90,11 @@ struct Term {
     dropped: [f64; 3],
     /// The loop that sums it.
     kind: Kind,
+    /// The term as `num(s) / den(s)` with real coefficients (ascending
+    /// powers; zero beyond `den_len`), for pairs and real eigenvalues.
+    num: [f64; 4],
+    den: [f64; 3],
+    den_len: usize,
 }
 
 /// Which loop sums a term (the coefficients each one may leave out), in
@@ -108,6 +128,24 @@ impl Term {
     fn ceiling(&self, w_max: f64) -> f64 {
         let r2 = (self.modulus + w_max) * (self.modulus + w_max);
         if self.power == 2 { r2 * r2 } else { r2 }
+    }
+
+    /// A lower bound of `C² + D²` for `w_lo ≤ ω ≤ w_hi`: exact for a pair
+    /// (`(|λ|² − u)² + 4 (Re λ)² u` is least at `u = ω² = (Im λ)² − (Re λ)²`
+    /// or the nearer end) and a real eigenvalue (`ω² + λ²`), `floor` for the
+    /// rest.
+    fn least_denominator(&self, w_lo: f64, w_hi: f64) -> f64 {
+        if w_lo.partial_cmp(&w_hi).is_none_or(|o| o.is_gt()) {
+            return self.floor;
+        }
+        match self.kind {
+            Kind::Pair => {
+                let u = (self.c0 - 0.5 * self.d1 * self.d1).clamp(w_lo * w_lo, w_hi * w_hi);
+                (self.c0 - u) * (self.c0 - u) + self.d1 * self.d1 * u
+            }
+            Kind::Real => w_lo * w_lo + self.floor,
+            Kind::General => self.floor,
+        }
     }
 
     /// Whether `|s − λ|² ≤ RESONANCE |λ|²` can happen at some `ω` (also when
@@ -151,6 +189,9 @@ impl Term {
             power: 2,
             dropped: [0.0; 3],
             kind: Kind::Pair,
+            num: [n0, n1, n2, n3],
+            den: [q0, -2.0 * lambda.re, 1.0],
+            den_len: 3,
         }
     }
 
@@ -179,6 +220,9 @@ impl Term {
                 [0.0; 3]
             },
             kind: if real { Kind::Real } else { Kind::General },
+            num: [p[0].re, p[1].re, p[2].re, 0.0],
+            den: [-lambda.re, 1.0, 0.0],
+            den_len: 2,
         }
     }
 }
@@ -195,8 +239,17 @@ pub(crate) struct ModalTerms {
     floors_safe: bool,
     /// Whether some term can meet the resonance test.
     resonant: bool,
+    /// The terms as one rational function, when they are few and none is
+    /// of the general kind.
+    rational: Option<Rational>,
     arch: pulp::Arch,
+    /// A number no other `ModalTerms` of this process has (the key of the
+    /// error polynomials a [`BlockScratch`] holds).
+    id: u64,
 }
+
+/// The source of [`ModalTerms::id`].
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 /// How far the modal sum at one frequency can be trusted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -276,13 +329,25 @@ impl ModalTerms {
         terms.sort_by_key(|t| t.kind);
         let pairs = terms.iter().filter(|t| t.kind == Kind::Pair).count();
         let reals = terms.iter().filter(|t| t.kind == Kind::Real).count();
+        let few = terms.len() <= rational::MAX_TERMS;
+        let rational = if few && terms.iter().all(|t| t.kind != Kind::General) {
+            let mut polys = [(&[][..], &[][..]); rational::MAX_TERMS];
+            for (p, t) in polys.iter_mut().zip(&terms) {
+                *p = (&t.num[..], &t.den[..t.den_len]);
+            }
+            Rational::new(&polys[..terms.len()])
+        } else {
+            None
+        };
         ModalTerms {
+            rational,
             pairs,
             reals,
             floors_safe: terms.iter().all(|t| t.floor >= 1.0 / SAFE),
             resonant: terms.iter().any(Term::can_resonate),
             terms,
             arch: pulp::Arch::new(),
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         }
     }
 
@@ -299,7 +364,7 @@ impl ModalTerms {
         let mut out = Vec::with_capacity(omegas.len());
         let mut sums = [C64::new(0.0, 0.0); BLOCK];
         let mut trust = [Trust::Value; BLOCK];
-        let mut scratch = Vec::new();
+        let mut scratch = BlockScratch::default();
         for w in omegas.chunks(BLOCK) {
             let sums = &mut sums[..w.len()];
             self.evaluate_block(w, 1.0, eps_cond, limit, sums, &mut trust, &mut scratch);
@@ -320,7 +385,7 @@ impl ModalTerms {
         let mut out = Vec::with_capacity(omegas.len());
         let mut sums = [C64::new(0.0, 0.0); BLOCK];
         let mut trust = [Trust::Value; BLOCK];
-        let mut scratch = Vec::new();
+        let mut scratch = BlockScratch::default();
         for w in omegas.chunks(BLOCK) {
             let sums = &mut sums[..w.len()];
             let op = self.block_op(w, 1.0, eps_cond, limit, sums, &mut trust, &mut scratch);
@@ -346,7 +411,7 @@ impl ModalTerms {
         limit: f64,
         sums: &mut [C64],
         trust: &mut [Trust; BLOCK],
-        scratch: &mut Vec<ErrorTerm>,
+        scratch: &mut BlockScratch,
     ) -> bool {
         let op = self.block_op(freqs, to_omega, eps_cond, limit, sums, trust, scratch);
         // Compiled for the best instruction set the processor offers.
@@ -363,7 +428,7 @@ impl ModalTerms {
         limit: f64,
         sums: &'a mut [C64],
         trust: &'a mut [Trust; BLOCK],
-        scratch: &'a mut Vec<ErrorTerm>,
+        scratch: &'a mut BlockScratch,
     ) -> BlockSums<'a> {
         assert!(
             freqs.len() <= BLOCK && sums.len() == freqs.len(),
@@ -371,26 +436,107 @@ impl ModalTerms {
         );
         // Every denominator of the block provably in [1/SAFE, SAFE]: the
         // per-frequency range check is not needed.
-        let w_max = to_omega * largest(freqs);
+        let (lo, hi) = extent(freqs);
+        let w_max = to_omega * hi;
         let proven = self.floors_safe && self.terms.iter().all(|t| t.ceiling(w_max) <= SAFE);
-        // Each term's error magnitude bounded by its value at w_max.
-        scratch.clear();
-        scratch.extend(self.terms.iter().map(|t| ErrorTerm {
-            coefficients: t.error_polynomial(eps_cond),
-        }));
+        let BlockScratch {
+            errors,
+            errors_key,
+            re,
+            im,
+            good,
+            near,
+            tf_re,
+            tf_im,
+            tf_good,
+        } = scratch;
+        // The error polynomials depend on the terms and ε·cond only: formed
+        // on the first block of these terms.
+        let key = (self.id, eps_cond.to_bits());
+        if *errors_key != Some(key) {
+            errors.clear();
+            errors.extend(self.terms.iter().map(|t| ErrorTerm {
+                coefficients: t.error_polynomial(eps_cond),
+            }));
+            *errors_key = Some(key);
+        }
+        // The error sum bounded for the whole block: each term's error
+        // magnitude at w_max (its coefficients are non-negative) over the
+        // least denominator on [w_min, w_max], inflated for their rounding.
+        let w_min = to_omega * lo;
+        let scale = self.terms.len() as f64 * eps_cond * eps_cond;
+        let block_error: f64 = self
+            .terms
+            .iter()
+            .zip(errors.iter())
+            .map(|(t, e)| {
+                let [c0, c1, c2, c3] = e.coefficients;
+                let e_max = ((c3 * w_max + c2) * w_max + c1) * w_max + c0;
+                e_max * e_max / t.least_denominator(w_min, w_max)
+            })
+            .sum();
+        let block_bound = scale * block_error * BLOCK_BOUND_MARGIN;
         BlockSums {
             terms: &self.terms,
             pairs: self.pairs,
             reals: self.reals,
-            errors: scratch,
+            errors,
+            re,
+            im,
+            good,
+            near,
+            tf_re,
+            tf_im,
+            tf_good,
+            rational: self.rational.as_ref(),
             freqs,
             to_omega,
-            scale: self.terms.len() as f64 * eps_cond * eps_cond,
+            scale,
+            block_bound: if block_bound.is_finite() {
+                block_bound
+            } else {
+                f64::INFINITY
+            },
             limit2: limit * limit,
             checked: !proven,
             resonant: self.resonant,
             sums,
             trust,
+        }
+    }
+}
+
+/// The work space of [`ModalTerms::evaluate_block`], reused from block to
+/// block: each term's error polynomial, and the values and verdicts of one
+/// block before they are written out.
+#[derive(Debug)]
+pub(crate) struct BlockScratch {
+    errors: Vec<ErrorTerm>,
+    /// Which terms (their [`ModalTerms::id`]) and `ε·cond` (bits) `errors`
+    /// belongs to.
+    errors_key: Option<(u64, u64)>,
+    re: Box<[f64; BLOCK]>,
+    im: Box<[f64; BLOCK]>,
+    good: Box<[f64; BLOCK]>,
+    near: Box<[f64; BLOCK]>,
+    /// The rational route's values and verdicts.
+    tf_re: Box<[f64; BLOCK]>,
+    tf_im: Box<[f64; BLOCK]>,
+    tf_good: Box<[f64; BLOCK]>,
+}
+
+impl Default for BlockScratch {
+    fn default() -> Self {
+        BlockScratch {
+            errors: Vec::new(),
+            errors_key: None,
+            re: Box::new([0.0; BLOCK]),
+            im: Box::new([0.0; BLOCK]),
+            good: Box::new([0.0; BLOCK]),
+            near: Box::new([0.0; BLOCK]),
+            tf_re: Box::new([0.0; BLOCK]),
+            tf_im: Box::new([0.0; BLOCK]),
+            tf_good: Box::new([0.0; BLOCK]),
         }
     }
 }
@@ -402,21 +548,29 @@ pub(crate) struct ErrorTerm {
     coefficients: [f64; 4],
 }
 
-/// The largest of `values` (finite, ≥ 0), in eight independent running
-/// maxima, so that the loop vectorizes instead of waiting on one chain.
-fn largest(values: &[f64]) -> f64 {
-    let mut m = [0.0f64; 8];
+/// The smallest and the largest of `values` (finite, ≥ 0; `(∞, 0)` when
+/// empty), in eight independent running minima and maxima, so that the loop
+/// vectorizes instead of waiting on one chain.
+fn extent(values: &[f64]) -> (f64, f64) {
+    let mut lo = [f64::INFINITY; 8];
+    let mut hi = [0.0f64; 8];
     let chunks = values.chunks_exact(8);
     let tail = chunks.remainder();
     for c in chunks {
-        for (m, &v) in m.iter_mut().zip(c) {
-            *m = if v > *m { v } else { *m };
+        for ((l, h), &v) in lo.iter_mut().zip(hi.iter_mut()).zip(c) {
+            *l = if v < *l { v } else { *l };
+            *h = if v > *h { v } else { *h };
         }
     }
     for &v in tail {
-        m[0] = if v > m[0] { v } else { m[0] };
+        lo[0] = if v < lo[0] { v } else { lo[0] };
+        hi[0] = if v > hi[0] { v } else { hi[0] };
     }
-    m.iter().fold(0.0, |a: f64, &b| if b > a { b } else { a })
+    let lo = lo
+        .iter()
+        .fold(f64::INFINITY, |a, &b| if b < a { b } else { a });
+    let hi = hi.iter().fold(0.0, |a: f64, &b| if b > a { b } else { a });
+    (lo, hi)
 }
 
 /// [`block_sums`] as a [`pulp::WithSimd`] operation, so that it is compiled
@@ -430,6 +584,9 @@ struct BlockSums<'a> {
     freqs: &'a [f64],
     to_omega: f64,
     scale: f64,
+    /// `scale` times a bound of every frequency's error sum (infinite when
+    /// there is none).
+    block_bound: f64,
     limit2: f64,
     /// Whether each frequency's denominators must be range-checked.
     checked: bool,
@@ -437,18 +594,138 @@ struct BlockSums<'a> {
     resonant: bool,
     sums: &'a mut [C64],
     trust: &'a mut [Trust; BLOCK],
+    /// The block's values and verdicts before they are written out.
+    re: &'a mut [f64; BLOCK],
+    im: &'a mut [f64; BLOCK],
+    good: &'a mut [f64; BLOCK],
+    near: &'a mut [f64; BLOCK],
+    tf_re: &'a mut [f64; BLOCK],
+    tf_im: &'a mut [f64; BLOCK],
+    tf_good: &'a mut [f64; BLOCK],
+    /// The rational route, tried first when there is one.
+    rational: Option<&'a Rational>,
 }
 
 impl pulp::WithSimd for BlockSums<'_> {
     type Output = bool;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, simd: S) -> bool {
+    fn with_simd<S: pulp::Simd>(mut self, simd: S) -> bool {
+        // The rational route first, where there is one; the frequencies it
+        // does not clear are summed term by term.
+        if let Some(r) = self.rational
+            && rational_block(simd, r, &mut self)
+        {
+            return true;
+        }
+        // The block's error bound first; the frequencies' own bounds only
+        // when it does not clear every frequency (they are smaller, so the
+        // verdicts are the ones the per-frequency bound alone would give,
+        // and the values are the same either way).
+        let all = (self.block_bound.is_finite() && self.run::<S, false>(simd))
+            || self.run::<S, true>(simd);
+        if all || self.rational.is_none() {
+            return all;
+        }
+        // The rational route's trusted values stand.
+        let len = self.freqs.len();
+        let mut every = true;
+        for l in 0..len {
+            if self.tf_good[l] > 0.5 {
+                self.sums[l] = C64::new(self.tf_re[l], self.tf_im[l]);
+                self.trust[l] = Trust::Value;
+            }
+            every &= self.trust[l] == Trust::Value;
+        }
+        every
+    }
+}
+
+/// The rational route on one block: its values and verdicts into the
+/// scratch, and, when every frequency is trusted, into the result.
+#[inline(always)]
+fn rational_block<S: pulp::Simd>(simd: S, r: &Rational, op: &mut BlockSums<'_>) -> bool {
+    let lanes = S::F64_LANES;
+    assert!(lanes <= MAX_LANES, "{lanes} lanes");
+    let one = simd.splat_f64s(1.0);
+    let zero = simd.splat_f64s(0.0);
+    let iota = simd.partial_load_f64s(&IOTA[..lanes]);
+    let half_limit2 = 0.25 * op.limit2;
+    let mut every = one;
+    let to_w = simd.splat_f64s(op.to_omega);
+    let (full, tail) = S::as_simd_f64s(op.freqs);
+    let nh = full.len() * lanes;
+    {
+        let (re_h, _) = S::as_mut_simd_f64s(&mut op.tf_re[..nh]);
+        let (im_h, _) = S::as_mut_simd_f64s(&mut op.tf_im[..nh]);
+        let (good_h, _) = S::as_mut_simd_f64s(&mut op.tf_good[..nh]);
+        // Two vectors at a time where the registers allow (32 with
+        // AVX-512), so that their dependency chains overlap.
+        let pairs = if lanes == MAX_LANES {
+            full.len() / 2
+        } else {
+            0
+        };
+        for k in 0..pairs {
+            let w = [
+                simd.mul_f64s(full[2 * k], to_w),
+                simd.mul_f64s(full[2 * k + 1], to_w),
+            ];
+            let (hr, hi, ok) = rational::values(simd, r, w, half_limit2, op.block_bound);
+            for p in 0..2 {
+                let g = simd.select_f64s(ok[p], one, zero);
+                every = simd.min_f64s(every, g);
+                re_h[2 * k + p] = hr[p];
+                im_h[2 * k + p] = hi[p];
+                good_h[2 * k + p] = g;
+            }
+        }
+        for k in 2 * pairs..full.len() {
+            let w = [simd.mul_f64s(full[k], to_w)];
+            let ([hr], [hi], [ok]) = rational::values(simd, r, w, half_limit2, op.block_bound);
+            let g = simd.select_f64s(ok, one, zero);
+            every = simd.min_f64s(every, g);
+            re_h[k] = hr;
+            im_h[k] = hi;
+            good_h[k] = g;
+        }
+    }
+    if !tail.is_empty() {
+        let n = tail.len();
+        let len = nh + n;
+        let w = [simd.mul_f64s(simd.partial_load_f64s(tail), to_w)];
+        let ([hr], [hi], [ok]) = rational::values(simd, r, w, half_limit2, op.block_bound);
+        let missing = simd.greater_than_or_equal_f64s(iota, simd.splat_f64s(n as f64));
+        let g = simd.select_f64s(simd.or_m64s(ok, missing), one, zero);
+        every = simd.min_f64s(every, g);
+        simd.partial_store_f64s(&mut op.tf_re[nh..len], hr);
+        simd.partial_store_f64s(&mut op.tf_im[nh..len], hi);
+        simd.partial_store_f64s(&mut op.tf_good[nh..len], g);
+    }
+    if simd.reduce_min_f64s(every) <= 0.5 {
+        return false;
+    }
+    let len = op.freqs.len();
+    for ((v, &r), &i) in op
+        .sums
+        .iter_mut()
+        .zip(&op.tf_re[..len])
+        .zip(&op.tf_im[..len])
+    {
+        *v = C64::new(r, i);
+    }
+    op.trust[..len].fill(Trust::Value);
+    true
+}
+
+impl BlockSums<'_> {
+    #[inline(always)]
+    fn run<S: pulp::Simd, const ERR: bool>(&mut self, simd: S) -> bool {
         match (self.checked, self.resonant) {
-            (false, false) => block_sums::<S, false, false>(simd, self),
-            (false, true) => block_sums::<S, false, true>(simd, self),
-            (true, false) => block_sums::<S, true, false>(simd, self),
-            (true, true) => block_sums::<S, true, true>(simd, self),
+            (false, false) => block_sums::<S, false, false, ERR>(simd, self),
+            (false, true) => block_sums::<S, false, true, ERR>(simd, self),
+            (true, false) => block_sums::<S, true, false, ERR>(simd, self),
+            (true, true) => block_sums::<S, true, true, ERR>(simd, self),
         }
     }
 }
@@ -457,15 +734,20 @@ impl pulp::WithSimd for BlockSums<'_> {
 /// with AVX-512).
 const MAX_LANES: usize = 8;
 
+/// Lane numbers, to mask the missing lanes of a block's last vector.
+const IOTA: [f64; MAX_LANES] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0];
+
 /// The sums of one block, a vector of frequencies at a time (8 with
 /// AVX-512, 4 with AVX2, 1 in the scalar fallback), with each verdict taken
-/// in the vector registers; whether every one is trusted. `CHECKED` tracks
-/// each frequency's denominator range, `NEAR` its nearest approach to an
-/// eigenvalue (otherwise both are known to pass).
+/// in the vector registers and no branch until the block is done; whether
+/// every one is trusted. `CHECKED` tracks each frequency's denominator
+/// range, `NEAR` its nearest approach to an eigenvalue (otherwise both are
+/// known to pass); `ERR` sums each frequency's error bound (otherwise the
+/// block's bound is used).
 #[inline(always)]
-fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
+fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool, const ERR: bool>(
     simd: S,
-    op: BlockSums<'_>,
+    op: &mut BlockSums<'_>,
 ) -> bool {
     let BlockSums {
         terms,
@@ -475,77 +757,118 @@ fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
         freqs,
         to_omega,
         scale,
+        block_bound,
         limit2,
-        sums,
-        trust,
         ..
-    } = op;
+    } = *op;
     let lanes = S::F64_LANES;
     assert!(lanes <= MAX_LANES, "{lanes} lanes");
-    let big = simd.splat_f64s(f64::MAX);
     let one = simd.splat_f64s(1.0);
     let zero = simd.splat_f64s(0.0);
-    let mut all = true;
-    for (c, chunk) in freqs.chunks(lanes).enumerate() {
-        let n = chunk.len();
-        // Missing lanes load as 0 Hz; their results are discarded.
-        let w = simd.mul_f64s(simd.partial_load_f64s(chunk), simd.splat_f64s(to_omega));
-        let acc = chunk_sums::<S, CHECKED, NEAR>(simd, terms, pairs, reals, errors, w);
-        let n2 = simd.mul_add_f64s(acc.sr, acc.sr, simd.mul_f64s(acc.si, acc.si));
-        // Written so that NaN fails every test.
-        let mut ok = simd.less_than_or_equal_f64s(
-            simd.mul_f64s(simd.splat_f64s(scale), acc.err),
-            simd.mul_f64s(simd.splat_f64s(limit2), n2),
-        );
-        ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(simd.abs_f64s(acc.sr), big));
-        ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(simd.abs_f64s(acc.si), big));
-        if NEAR {
-            ok = simd.and_m64s(
-                ok,
-                simd.greater_than_f64s(acc.near, simd.splat_f64s(RESONANCE)),
-            );
-        }
-        if CHECKED {
-            ok = simd.and_m64s(
-                ok,
-                simd.greater_than_or_equal_f64s(acc.lo, simd.splat_f64s(1.0 / SAFE)),
-            );
-            ok = simd.and_m64s(
-                ok,
-                simd.less_than_or_equal_f64s(acc.hi, simd.splat_f64s(SAFE)),
-            );
-        }
-        let mut re = [0.0; MAX_LANES];
-        let mut im = [0.0; MAX_LANES];
-        simd.partial_store_f64s(&mut re[..n], acc.sr);
-        simd.partial_store_f64s(&mut im[..n], acc.si);
-        let start = c * lanes;
-        for l in 0..n {
-            sums[start + l] = C64::new(re[l], im[l]);
-        }
-        let trust = &mut trust[start..start + n];
-        let mut good = [0.0; MAX_LANES];
-        simd.partial_store_f64s(&mut good[..n], simd.select_f64s(ok, one, zero));
-        if good[..n].iter().all(|&g| g > 0.5) {
-            trust.fill(Trust::Value);
-        } else {
-            all = false;
-            let mut near = [f64::INFINITY; MAX_LANES];
+    let iota = simd.partial_load_f64s(&IOTA[..lanes]);
+    let (re, im, good, near) = (&mut *op.re, &mut *op.im, &mut *op.good, &mut *op.near);
+    let mut every = one;
+    let to_w = simd.splat_f64s(to_omega);
+    let (full, tail) = S::as_simd_f64s(freqs);
+    let nh = full.len() * lanes;
+    {
+        let (re_h, _) = S::as_mut_simd_f64s(&mut re[..nh]);
+        let (im_h, _) = S::as_mut_simd_f64s(&mut im[..nh]);
+        let (good_h, _) = S::as_mut_simd_f64s(&mut good[..nh]);
+        let (near_h, _) = S::as_mut_simd_f64s(&mut near[..nh]);
+        for (k, &f) in full.iter().enumerate() {
+            let w = simd.mul_f64s(f, to_w);
+            let acc = chunk_sums::<S, CHECKED, NEAR, ERR>(simd, terms, pairs, reals, errors, w);
+            let ok = verdict::<S, CHECKED, NEAR, ERR>(simd, &acc, scale, block_bound, limit2);
+            let g = simd.select_f64s(ok, one, zero);
+            every = simd.min_f64s(every, g);
+            re_h[k] = acc.sr;
+            im_h[k] = acc.si;
+            good_h[k] = g;
             if NEAR {
-                simd.partial_store_f64s(&mut near[..n], acc.near);
-            }
-            for l in 0..n {
-                trust[l] = if good[l] > 0.5 {
-                    Trust::Value
-                } else if near[l] <= RESONANCE {
-                    Trust::Resonance
-                } else {
-                    Trust::Cancelled
-                };
+                near_h[k] = acc.near;
             }
         }
     }
+    if !tail.is_empty() {
+        let n = tail.len();
+        let len = nh + n;
+        // Missing lanes load as 0 Hz; their results are discarded.
+        let w = simd.mul_f64s(simd.partial_load_f64s(tail), to_w);
+        let acc = chunk_sums::<S, CHECKED, NEAR, ERR>(simd, terms, pairs, reals, errors, w);
+        let ok = verdict::<S, CHECKED, NEAR, ERR>(simd, &acc, scale, block_bound, limit2);
+        // The missing lanes pass.
+        let missing = simd.greater_than_or_equal_f64s(iota, simd.splat_f64s(n as f64));
+        let g = simd.select_f64s(simd.or_m64s(ok, missing), one, zero);
+        every = simd.min_f64s(every, g);
+        simd.partial_store_f64s(&mut re[nh..len], acc.sr);
+        simd.partial_store_f64s(&mut im[nh..len], acc.si);
+        simd.partial_store_f64s(&mut good[nh..len], g);
+        if NEAR {
+            simd.partial_store_f64s(&mut near[nh..len], acc.near);
+        }
+    }
+    let len = freqs.len();
+    for ((v, &r), &i) in op.sums.iter_mut().zip(&re[..len]).zip(&im[..len]) {
+        *v = C64::new(r, i);
+    }
+    let all = simd.reduce_min_f64s(every) > 0.5;
+    let trust = &mut op.trust[..len];
+    if all {
+        trust.fill(Trust::Value);
+    } else {
+        for (l, (t, &g)) in trust.iter_mut().zip(&good[..len]).enumerate() {
+            *t = if g > 0.5 {
+                Trust::Value
+            } else if NEAR && near[l] <= RESONANCE {
+                Trust::Resonance
+            } else {
+                Trust::Cancelled
+            };
+        }
+    }
     all
+}
+
+/// Whether each lane of `acc` is trusted: its error bound (the lanes' own
+/// when `ERR`, else the block's) within `limit²` of `|sum|²`, the sum finite,
+/// clear of resonance (`NEAR`) and of the denominator range (`CHECKED`).
+/// Written so that NaN fails every test.
+#[inline(always)]
+fn verdict<S: pulp::Simd, const CHECKED: bool, const NEAR: bool, const ERR: bool>(
+    simd: S,
+    acc: &LaneSums<S::f64s>,
+    scale: f64,
+    block_bound: f64,
+    limit2: f64,
+) -> S::m64s {
+    let big = simd.splat_f64s(f64::MAX);
+    let n2 = simd.mul_add_f64s(acc.sr, acc.sr, simd.mul_f64s(acc.si, acc.si));
+    let bound = if ERR {
+        simd.mul_f64s(simd.splat_f64s(scale), acc.err)
+    } else {
+        simd.splat_f64s(block_bound)
+    };
+    let mut ok = simd.less_than_or_equal_f64s(bound, simd.mul_f64s(simd.splat_f64s(limit2), n2));
+    ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(simd.abs_f64s(acc.sr), big));
+    ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(simd.abs_f64s(acc.si), big));
+    if NEAR {
+        ok = simd.and_m64s(
+            ok,
+            simd.greater_than_f64s(acc.near, simd.splat_f64s(RESONANCE)),
+        );
+    }
+    if CHECKED {
+        ok = simd.and_m64s(
+            ok,
+            simd.greater_than_or_equal_f64s(acc.lo, simd.splat_f64s(1.0 / SAFE)),
+        );
+        ok = simd.and_m64s(
+            ok,
+            simd.less_than_or_equal_f64s(acc.hi, simd.splat_f64s(SAFE)),
+        );
+    }
+    ok
 }
 
 /// The sums of one vector of frequencies: the value (real, imaginary), the
@@ -635,6 +958,7 @@ impl<V: Copy> LaneSums<V> {
         S: pulp::Simd<f64s = V>,
         const CHECKED: bool,
         const NEAR: bool,
+        const ERR: bool,
         const K: u8,
         const N: usize,
     >(
@@ -666,12 +990,14 @@ impl<V: Copy> LaneSums<V> {
             let im = simd.mul_add_f64s(nim, dre, simd.neg_f64s(simd.mul_f64s(nre, dim)));
             self.sr = simd.mul_add_f64s(re, inv, self.sr);
             self.si = simd.mul_add_f64s(im, inv, self.si);
-            let c = errors[g].coefficients;
-            let e = simd.mul_add_f64s(simd.splat_f64s(c[3]), w, simd.splat_f64s(c[2]));
-            let e = simd.mul_add_f64s(e, w, simd.splat_f64s(c[1]));
-            let e = simd.mul_add_f64s(e, w, simd.splat_f64s(c[0]));
-            let e2 = simd.mul_f64s(e, e);
-            self.err = simd.mul_add_f64s(e2, inv, self.err);
+            if ERR {
+                let c = errors[g].coefficients;
+                let e = simd.mul_add_f64s(simd.splat_f64s(c[3]), w, simd.splat_f64s(c[2]));
+                let e = simd.mul_add_f64s(e, w, simd.splat_f64s(c[1]));
+                let e = simd.mul_add_f64s(e, w, simd.splat_f64s(c[0]));
+                let e2 = simd.mul_f64s(e, e);
+                self.err = simd.mul_add_f64s(e2, inv, self.err);
+            }
             if NEAR {
                 self.near = simd.min_f64s(simd.mul_f64s(den, simd.splat_f64s(t.res)), self.near);
             }
@@ -685,7 +1011,13 @@ impl<V: Copy> LaneSums<V> {
     /// Adds every term of `terms` (all of kind `K`) in groups of [`GROUP`],
     /// then 2, then 1.
     #[inline(always)]
-    fn add_all<S: pulp::Simd<f64s = V>, const CHECKED: bool, const NEAR: bool, const K: u8>(
+    fn add_all<
+        S: pulp::Simd<f64s = V>,
+        const CHECKED: bool,
+        const NEAR: bool,
+        const ERR: bool,
+        const K: u8,
+    >(
         &mut self,
         simd: S,
         terms: &[Term],
@@ -695,15 +1027,15 @@ impl<V: Copy> LaneSums<V> {
     ) {
         let (mut rest, mut errors) = (terms, errors);
         while rest.len() >= GROUP {
-            self.add_group::<S, CHECKED, NEAR, K, GROUP>(simd, rest, errors, w, w2);
+            self.add_group::<S, CHECKED, NEAR, ERR, K, GROUP>(simd, rest, errors, w, w2);
             (rest, errors) = (&rest[GROUP..], &errors[GROUP..]);
         }
         if rest.len() >= 2 {
-            self.add_group::<S, CHECKED, NEAR, K, 2>(simd, rest, errors, w, w2);
+            self.add_group::<S, CHECKED, NEAR, ERR, K, 2>(simd, rest, errors, w, w2);
             (rest, errors) = (&rest[2..], &errors[2..]);
         }
         if !rest.is_empty() {
-            self.add_group::<S, CHECKED, NEAR, K, 1>(simd, rest, errors, w, w2);
+            self.add_group::<S, CHECKED, NEAR, ERR, K, 1>(simd, rest, errors, w, w2);
         }
     }
 }
@@ -715,7 +1047,7 @@ impl<V: Copy> LaneSums<V> {
 /// `P_g = Π_{j < g} den_j`, `1/den_g = P_g / P_N · Π_{j > g} den_j`, taken
 /// from the last term back.
 #[inline(always)]
-fn chunk_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
+fn chunk_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool, const ERR: bool>(
     simd: S,
     terms: &[Term],
     pairs: usize,
@@ -737,9 +1069,9 @@ fn chunk_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool>(
     let split = pairs + reals;
     let (p, r, g) = (&terms[..pairs], &terms[pairs..split], &terms[split..]);
     let (ep, er, eg) = (&errors[..pairs], &errors[pairs..split], &errors[split..]);
-    acc.add_all::<S, CHECKED, NEAR, PAIR>(simd, p, ep, w, w2);
-    acc.add_all::<S, CHECKED, NEAR, REAL>(simd, r, er, w, w2);
-    acc.add_all::<S, CHECKED, NEAR, GENERAL>(simd, g, eg, w, w2);
+    acc.add_all::<S, CHECKED, NEAR, ERR, PAIR>(simd, p, ep, w, w2);
+    acc.add_all::<S, CHECKED, NEAR, ERR, REAL>(simd, r, er, w, w2);
+    acc.add_all::<S, CHECKED, NEAR, ERR, GENERAL>(simd, g, eg, w, w2);
     acc
 }
 
@@ -833,14 +1165,27 @@ mod tests {
         p: [&[C64]; 3],
         omegas: &[f64],
     ) {
-        let mut paths = vec![("dispatched", terms.evaluate(omegas, 1e-16, 1e-11))];
-        paths.push((
-            "scalar",
-            terms.evaluate_with(pulp::Scalar::new(), omegas, 1e-16, 1e-11),
-        ));
-        #[cfg(target_arch = "x86_64")]
-        if let Some(v3) = pulp::x86::V3::try_new() {
-            paths.push(("avx2", terms.evaluate_with(v3, omegas, 1e-16, 1e-11)));
+        // As given (the rational route first where there is one) and term
+        // by term only.
+        let mut term_by_term_only = terms.clone();
+        term_by_term_only.rational = None;
+        let mut paths = Vec::new();
+        for (route, terms) in [("", terms), (" term by term", &term_by_term_only)] {
+            paths.push((
+                format!("dispatched{route}"),
+                terms.evaluate(omegas, 1e-16, 1e-11),
+            ));
+            paths.push((
+                format!("scalar{route}"),
+                terms.evaluate_with(pulp::Scalar::new(), omegas, 1e-16, 1e-11),
+            ));
+            #[cfg(target_arch = "x86_64")]
+            if let Some(v3) = pulp::x86::V3::try_new() {
+                paths.push((
+                    format!("avx2{route}"),
+                    terms.evaluate_with(v3, omegas, 1e-16, 1e-11),
+                ));
+            }
         }
         for (path, got) in paths {
             for (w, v) in omegas.iter().zip(got) {
@@ -854,6 +1199,90 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// How many of `omegas` the rational route trusts on `simd`, block by
+    /// block (`None` when the terms have no rational route).
+    fn rational_trusted<S: pulp::Simd>(
+        terms: &ModalTerms,
+        simd: S,
+        omegas: &[f64],
+    ) -> Option<usize> {
+        struct Op<'a, 'b>(&'a Rational, &'a mut BlockSums<'b>);
+        impl pulp::WithSimd for Op<'_, '_> {
+            type Output = bool;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, simd: S) -> bool {
+                rational_block(simd, self.0, self.1)
+            }
+        }
+        let r = terms.rational.as_ref()?;
+        let mut scratch = BlockScratch::default();
+        let mut sums = [C64::new(0.0, 0.0); BLOCK];
+        let mut trust = [Trust::Value; BLOCK];
+        let mut count = 0;
+        for w in omegas.chunks(BLOCK) {
+            let sums = &mut sums[..w.len()];
+            let mut op = terms.block_op(w, 1.0, 1e-16, 1e-11, sums, &mut trust, &mut scratch);
+            pulp::WithSimd::with_simd(Op(r, &mut op), simd);
+            count += op.tf_good[..w.len()].iter().filter(|&&g| g > 0.5).count();
+        }
+        Some(count)
+    }
+
+    /// A few terms are summed as one rational function wherever its
+    /// rounding bound allows (everywhere for two pairs and four real
+    /// eigenvalues, as in the 4-DoF seat model), on every instruction set;
+    /// many widely spread pairs fail the bound at some frequencies and those
+    /// are summed term by term, so every value still equals the
+    /// term-by-term complex sum (checked by `check_every_path`).
+    #[test]
+    fn rational_route_is_taken_where_its_bound_allows() {
+        let omegas: Vec<f64> = (0..700).map(|i| 0.5 * i as f64).collect();
+        let (lambdas, [p0, p1, p2]) = random_terms(2, 4);
+        let terms = ModalTerms::new(&lambdas, &p0, &p1, &p2);
+        assert_eq!(
+            rational_trusted(&terms, pulp::Scalar::new(), &omegas),
+            Some(omegas.len())
+        );
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = pulp::x86::V3::try_new() {
+            assert_eq!(rational_trusted(&terms, v3, &omegas), Some(omegas.len()));
+        }
+        check_every_path("2+4", &terms, &lambdas, [&p0, &p1, &p2], &omegas);
+
+        // Eight pairs from 5 to 330 rad/s: a numerator and denominator of
+        // degree 16, whose coefficients cancel near the upper modes.
+        let (lambdas, [p0, p1, p2]) = random_terms(8, 0);
+        let terms = ModalTerms::new(&lambdas, &p0, &p1, &p2);
+        let trusted = rational_trusted(&terms, pulp::Scalar::new(), &omegas).unwrap();
+        assert!(trusted < omegas.len(), "{trusted} of {}", omegas.len());
+        check_every_path("8+0", &terms, &lambdas, [&p0, &p1, &p2], &omegas);
+        // Eight lightly damped pairs spread over three decades: the
+        // polynomial coefficients span ~10⁵⁰ and lose most digits, which
+        // the bound must see (the sum is checked at 1e-12 again).
+        let mut lambdas = Vec::new();
+        let (mut p0, mut p1) = (Vec::new(), Vec::new());
+        for k in 0..8 {
+            let im = 5.0 * 2.6f64.powi(k);
+            let l = C64::new(-0.02 * im, im);
+            let r = C64::new(1.0 + 0.1 * k as f64, -0.3) * im;
+            for (member, res) in [(l, r), (l.conj(), r.conj())] {
+                lambdas.push(member);
+                p0.push(res);
+                p1.push(res * 1e-3);
+            }
+        }
+        let p2 = vec![C64::new(0.0, 0.0); lambdas.len()];
+        let terms = ModalTerms::new(&lambdas, &p0, &p1, &p2);
+        let wide: Vec<f64> = (0..2000).map(|i| 0.02 * 1.004f64.powi(i)).collect();
+        let trusted = rational_trusted(&terms, pulp::Scalar::new(), &wide).unwrap();
+        assert!(trusted < wide.len(), "{trusted} of {}", wide.len());
+        check_every_path("spread", &terms, &lambdas, [&p0, &p1, &p2], &wide);
+        // More terms than the route takes.
+        let (lambdas, [p0, p1, p2]) = random_terms(5, 4);
+        let terms = ModalTerms::new(&lambdas, &p0, &p1, &p2);
+        assert!(terms.rational.is_none());
     }
 
     /// Terms with conjugate residues: `pairs` pairs and `singles` real

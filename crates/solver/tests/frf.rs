@@ -425,9 +425,22 @@ proptest! {
 /// what the serial loop gives for its short slices, for every quantity, on
 /// every fixture and on a long chain whose roll-off falls back to the direct
 /// solve.
+/// A grid of 2048 frequencies or more runs in pieces on rayon's pool: the
+/// result is the one a single thread gives, to the last bit, and a grid cut
+/// into slices gives the same values to rounding (a slice's blocks start
+/// elsewhere, and a block may choose the other of two sums that are both
+/// within 1e-11).
 #[test]
-fn parallel_pieces_equal_serial_slices() {
+fn parallel_pieces_equal_one_thread_and_slices() {
     let freqs: Vec<f64> = (0..5000).map(|i| 0.01 * i as f64).collect();
+    let one_thread = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two_threads = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
     let mut systems = fixtures();
     systems.push(("chain(24)".into(), chain(24).assemble().unwrap()));
     let (n_systems, mut compared) = (systems.len(), 0);
@@ -435,7 +448,7 @@ fn parallel_pieces_equal_serial_slices() {
         let frf = FrequencyResponse::new(&sys).unwrap();
         let input = sys.base_labels[0].clone();
         let output = sys.dof_labels[sys.n_dofs() - 1].clone();
-        type Eval<'a> = Box<dyn Fn(&[f64]) -> Result<Vec<Complex<f64>>, Error> + 'a>;
+        type Eval<'a> = Box<dyn Fn(&[f64]) -> Result<Vec<Complex<f64>>, Error> + Sync + 'a>;
         let quantities: [(&str, Eval); 3] = [
             (
                 "transmissibility",
@@ -445,20 +458,26 @@ fn parallel_pieces_equal_serial_slices() {
             ("impedance", Box::new(|f| frf.impedance(&input, f))),
         ];
         for (quantity, eval) in quantities {
-            let whole = match eval(&freqs) {
+            let whole = match two_threads.install(|| eval(&freqs)) {
                 Ok(v) => v,
                 // Statically held bases have no apparent mass at 0 Hz.
                 Err(Error::StaticallyHeld { .. }) => continue,
                 Err(e) => panic!("{name} {quantity}: {e}"),
             };
+            let serial = one_thread.install(|| eval(&freqs)).unwrap();
             let pieces: Vec<Complex<f64>> =
                 freqs.chunks(1000).flat_map(|f| eval(f).unwrap()).collect();
             assert_eq!(whole.len(), pieces.len());
             compared += 1;
-            for (i, (a, b)) in whole.iter().zip(&pieces).enumerate() {
+            for (i, ((a, b), c)) in whole.iter().zip(&serial).zip(&pieces).enumerate() {
                 assert!(
                     a.re.to_bits() == b.re.to_bits() && a.im.to_bits() == b.im.to_bits(),
-                    "{name} {quantity} at {} Hz: {a} vs {b}",
+                    "{name} {quantity} at {} Hz: {a} (two threads) vs {b} (one)",
+                    freqs[i]
+                );
+                assert!(
+                    (a - c).norm() <= 1e-11 * a.norm(),
+                    "{name} {quantity} at {} Hz: {a} (whole) vs {c} (slice)",
                     freqs[i]
                 );
             }

@@ -1,0 +1,314 @@
+//! The modal sum of a small system as one rational function `N(s) / D(s)`
+//! with a rounding bound per frequency, the fast route of
+//! [`crate::modal_sum`].
+//!
+//! A few real-coefficient terms `n_k(s) / q_k(s)` (a conjugate pair: `q_k`
+//! quadratic; a real eigenvalue: linear) add up to `N / D` with
+//! `D = Π q_k` and `N = Σ_k n_k Π_{j≠k} q_j`, whose coefficients are formed
+//! once. At `s = iω` both are two real polynomials in `u = ω²` (even and odd
+//! parts), so a frequency costs a few Horner steps and one division instead
+//! of a quotient per term.
+//!
+//! The price is cancellation: a polynomial's value can be much smaller than
+//! its terms. Forming the coefficients (products and sums) and evaluating
+//! them by Horner's rule err by at most `γ · Ñ(ω)` and `γ · D̃(ω)`, where
+//! `Ñ` and `D̃` are the same polynomials built from the coefficients'
+//! magnitudes and evaluated at the real `ω` (Higham, *Accuracy and
+//! Stability of Numerical Algorithms*, §3.1 and §5.1), with
+//! `γ = k ε / (1 − k ε)` for `k` the longest chain of roundings. So
+//! `|Ĥ − H| / |H| ≤ γ (Ñ/|N| + D̃/|D|)` to first order, checked at every
+//! frequency; where it exceeds half the accepted error, the frequency is
+//! left to the term-by-term sum. Small models pass everywhere (the 4-DoF
+//! seat model, two pairs and four real eigenvalues, at every frequency of
+//! 0.1–50 Hz; its actual error there is 6e-14 against a direct solve), long
+//! chains almost nowhere, which is why the route is kept to a few terms.
+
+/// The most terms (conjugate pairs and real eigenvalues) summed as one
+/// rational function: beyond it the polynomial coefficients lose too much
+/// to cancellation to pass the bound (a 24-body chain, 24 terms, would fail
+/// it at over 90 % of 0.1–50 Hz).
+pub(crate) const MAX_TERMS: usize = 8;
+
+/// Most coefficients of a polynomial here: a numerator of degree
+/// `2 · MAX_TERMS + 1` (pairs with a cubic numerator).
+const MAX_COEFFS: usize = 2 * MAX_TERMS + 2;
+
+/// A polynomial with real coefficients (ascending powers), on the stack.
+#[derive(Debug, Clone, Copy)]
+struct Poly {
+    c: [f64; MAX_COEFFS],
+    len: usize,
+}
+
+impl Poly {
+    fn constant(x: f64) -> Self {
+        let mut c = [0.0; MAX_COEFFS];
+        c[0] = x;
+        Poly { c, len: 1 }
+    }
+
+    fn coefficients(&self) -> &[f64] {
+        &self.c[..self.len]
+    }
+
+    /// `self ← self · q` in place (from the top down, so that every
+    /// coefficient read is still the old one); `false` past [`MAX_COEFFS`].
+    fn times(&mut self, q: &[f64]) -> bool {
+        let len = self.len + q.len() - 1;
+        if len > MAX_COEFFS {
+            return false;
+        }
+        for i in (0..len).rev() {
+            let mut acc = 0.0;
+            for (j, &qj) in q.iter().enumerate() {
+                if j <= i && i - j < self.len {
+                    acc += self.c[i - j] * qj;
+                }
+            }
+            self.c[i] = acc;
+        }
+        self.len = len;
+        true
+    }
+
+    /// `self ← self + p · q` (`q` short); `false` past [`MAX_COEFFS`].
+    fn add_product(&mut self, p: &Poly, q: &[f64]) -> bool {
+        let len = p.len + q.len() - 1;
+        if len > MAX_COEFFS {
+            return false;
+        }
+        for (i, &x) in p.coefficients().iter().enumerate() {
+            for (j, &y) in q.iter().enumerate() {
+                self.c[i + j] += x * y;
+            }
+        }
+        self.len = self.len.max(len);
+        true
+    }
+}
+
+/// Most coefficients of one half (even or odd powers).
+const HALF: usize = MAX_COEFFS / 2;
+
+/// The polynomials evaluated per frequency, as the columns of
+/// [`Rational::table`]: `N` and `D` at `s = iω` as `E(u) + i ω O(u)`
+/// (`u = ω²`, signs of `i^{2k}` applied), and the magnitude polynomials `Ñ`,
+/// `D̃` at the real `ω` as `Ẽ(u) + ω Õ(u)`.
+const N_EVEN: usize = 0;
+const N_ODD: usize = 1;
+const D_EVEN: usize = 2;
+const D_ODD: usize = 3;
+const NA_EVEN: usize = 4;
+const NA_ODD: usize = 5;
+const DA_EVEN: usize = 6;
+const DA_ODD: usize = 7;
+const COLUMNS: usize = 8;
+
+/// Puts the even and odd halves of `c` (ascending powers of `s`) into
+/// columns `even` and `odd` of `table`; `signed` applies `i^{2k} = (−1)^k`.
+fn split_into(
+    table: &mut [[f64; COLUMNS]; HALF],
+    c: &[f64],
+    even: usize,
+    odd: usize,
+    signed: bool,
+) {
+    for (i, &x) in c.iter().enumerate() {
+        let k = i / 2;
+        let sign = if signed && k % 2 == 1 { -1.0 } else { 1.0 };
+        table[k][if i % 2 == 0 { even } else { odd }] = sign * x;
+    }
+}
+
+/// `N / D` of a few real terms, with `γ` for its rounding bound.
+#[derive(Debug, Clone)]
+pub(crate) struct Rational {
+    /// Row `k`: the coefficients of `u^k` of every polynomial evaluated
+    /// (columns `N_EVEN` … `DA_ODD`), zero past a polynomial's degree, so
+    /// that one Horner loop runs all eight at once.
+    table: [[f64; COLUMNS]; HALF],
+    /// Rows in use.
+    rows: usize,
+    pub gamma: f64,
+}
+
+impl Rational {
+    /// The sum of `terms`, each `(numerator, denominator)` with ascending
+    /// real coefficients (at most 4 and 3); `None` for more than
+    /// [`MAX_TERMS`] terms or coefficients that are not finite.
+    pub(crate) fn new(terms: &[(&[f64], &[f64])]) -> Option<Self> {
+        if terms.is_empty() || terms.len() > MAX_TERMS {
+            return None;
+        }
+        // Term by term: N ← N q_k + n_k D, D ← D q_k, and the same on the
+        // magnitudes (which gives Ñ = Σ_k |n_k| Π_{j≠k} |q_j| and D̃ = Π |q_k|).
+        let (mut num, mut num_abs) = (Poly::constant(0.0), Poly::constant(0.0));
+        let (mut den, mut den_abs) = (Poly::constant(1.0), Poly::constant(1.0));
+        for &(n, q) in terms {
+            if n.len() > 4 || q.len() > 3 || q.is_empty() || n.is_empty() {
+                return None;
+            }
+            let mut n_abs = [0.0; 4];
+            let mut q_abs = [0.0; 3];
+            for (a, x) in n_abs.iter_mut().zip(n) {
+                *a = x.abs();
+            }
+            for (a, x) in q_abs.iter_mut().zip(q) {
+                *a = x.abs();
+            }
+            let (n_abs, q_abs) = (&n_abs[..n.len()], &q_abs[..q.len()]);
+            let grown = num.times(q)
+                && num.add_product(&den, n)
+                && num_abs.times(q_abs)
+                && num_abs.add_product(&den_abs, n_abs)
+                && den.times(q)
+                && den_abs.times(q_abs);
+            if !grown {
+                return None;
+            }
+        }
+        // Exact zeros at the top (a numerator of lower degree) cost Horner
+        // steps for nothing.
+        while num_abs.len > 1 && num_abs.c[num_abs.len - 1] == 0.0 {
+            num.len -= 1;
+            num_abs.len -= 1;
+        }
+        let finite = |p: &Poly| p.coefficients().iter().all(|x| x.is_finite());
+        if !(finite(&num) && finite(&num_abs) && finite(&den) && finite(&den_abs)) {
+            return None;
+        }
+        // The longest chain of roundings behind one value: at most eight per
+        // term in forming the coefficients (a product with a short factor
+        // and an addition in each of the two updates of N), two per Horner
+        // step in u and four in recombining and squaring; doubled for margin.
+        let degree = num.len.max(den.len);
+        let k = 2 * (8 * terms.len() + 2 * degree + 4);
+        let ke = k as f64 * f64::EPSILON;
+        let mut table = [[0.0; COLUMNS]; HALF];
+        split_into(&mut table, num.coefficients(), N_EVEN, N_ODD, true);
+        split_into(&mut table, den.coefficients(), D_EVEN, D_ODD, true);
+        split_into(&mut table, num_abs.coefficients(), NA_EVEN, NA_ODD, false);
+        split_into(&mut table, den_abs.coefficients(), DA_EVEN, DA_ODD, false);
+        Some(Rational {
+            table,
+            rows: num.len.max(den.len).div_ceil(2),
+            gamma: ke / (1.0 - ke),
+        })
+    }
+}
+
+/// The value `N/D` at `P` vectors of frequencies `w` (rad/s), computed
+/// side by side so that their dependency chains overlap, and whether each
+/// lane is trusted: its rounding bound at most `limit / 2` of it, and the
+/// modal data's own error (`bound`, squared and in the units of `|H|²`) at
+/// most `(limit / 2)²` of `|H|²`; values not finite fail.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+pub(crate) fn values<S: pulp::Simd, const P: usize>(
+    simd: S,
+    r: &Rational,
+    w: [S::f64s; P],
+    half_limit2: f64,
+    bound: f64,
+) -> ([S::f64s; P], [S::f64s; P], [S::m64s; P]) {
+    let mut u = w;
+    for u in &mut u {
+        *u = simd.mul_f64s(*u, *u);
+    }
+    // Horner's rule in u on all eight polynomials at once.
+    let mut acc = [[simd.splat_f64s(0.0); COLUMNS]; P];
+    for row in r.table[..r.rows].iter().rev() {
+        for (col, &c) in row.iter().enumerate() {
+            let c = simd.splat_f64s(c);
+            for p in 0..P {
+                acc[p][col] = simd.mul_add_f64s(acc[p][col], u[p], c);
+            }
+        }
+    }
+    let big = simd.splat_f64s(f64::MAX);
+    let one = simd.splat_f64s(1.0);
+    let two_gamma2 = simd.splat_f64s(2.0 * r.gamma * r.gamma);
+    let half = simd.splat_f64s(half_limit2);
+    let bound = simd.splat_f64s(bound);
+    let mut hr = [one; P];
+    let mut hi = [one; P];
+    let mut oks = [simd.less_than_f64s(one, one); P];
+    for p in 0..P {
+        let a = &acc[p];
+        let (ne, de) = (a[N_EVEN], a[D_EVEN]);
+        let no = simd.mul_f64s(w[p], a[N_ODD]);
+        let d_odd = simd.mul_f64s(w[p], a[D_ODD]);
+        let na = simd.mul_add_f64s(w[p], a[NA_ODD], a[NA_EVEN]);
+        let da = simd.mul_add_f64s(w[p], a[DA_ODD], a[DA_EVEN]);
+        // H = N conj(D) / |D|².
+        let n2 = simd.mul_add_f64s(ne, ne, simd.mul_f64s(no, no));
+        let d2 = simd.mul_add_f64s(de, de, simd.mul_f64s(d_odd, d_odd));
+        let inv = simd.div_f64s(one, d2);
+        let re = simd.mul_add_f64s(ne, de, simd.mul_f64s(no, d_odd));
+        let im = simd.mul_add_f64s(no, de, simd.neg_f64s(simd.mul_f64s(ne, d_odd)));
+        hr[p] = simd.mul_f64s(re, inv);
+        hi[p] = simd.mul_f64s(im, inv);
+        // γ (Ñ/|N| + D̃/|D|) ≤ limit/2, squared with (a + b)² ≤ 2 (a² + b²):
+        // 2 γ² (Ñ² |D|² + D̃² |N|²) ≤ (limit/2)² |N|² |D|²; the products
+        // finite, and |H|² = |N|²/|D|² too (so are its parts).
+        let nd = simd.mul_f64s(n2, d2);
+        let lhs = simd.mul_f64s(
+            two_gamma2,
+            simd.mul_add_f64s(
+                simd.mul_f64s(na, na),
+                d2,
+                simd.mul_f64s(simd.mul_f64s(da, da), n2),
+            ),
+        );
+        let mut ok = simd.less_than_or_equal_f64s(lhs, simd.mul_f64s(half, nd));
+        ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(nd, big));
+        ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(lhs, big));
+        ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(n2, simd.mul_f64s(big, d2)));
+        // The modal data's error: bound ≤ (limit/2)² |N|²/|D|².
+        ok = simd.and_m64s(
+            ok,
+            simd.less_than_or_equal_f64s(simd.mul_f64s(bound, d2), simd.mul_f64s(half, n2)),
+        );
+        oks[p] = ok;
+    }
+    (hr, hi, oks)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn split_evaluates_at_i_omega() {
+        // p(s) = 1 − 2 s + 3 s² + 4 s³ − 5 s⁴ at s = 0.7i, against complex powers.
+        let c = [1.0, -2.0, 3.0, 4.0, -5.0];
+        let s = nalgebra::Complex::new(0.0, 0.7);
+        let want: nalgebra::Complex<f64> = c
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| s.powu(k as u32) * x)
+            .sum();
+        let mut table = [[0.0; COLUMNS]; HALF];
+        split_into(&mut table, &c, N_EVEN, N_ODD, true);
+        let m: Vec<f64> = c.iter().map(|x| x.abs()).collect();
+        split_into(&mut table, &m, NA_EVEN, NA_ODD, false);
+        let (w, u) = (0.7f64, 0.49f64);
+        let ev = |col: usize| table.iter().rev().fold(0.0, |acc, row| acc * u + row[col]);
+        let got = nalgebra::Complex::new(ev(N_EVEN), w * ev(N_ODD));
+        assert!((got - want).norm() < 1e-15 * want.norm());
+        let abs = ev(NA_EVEN) + w * ev(NA_ODD);
+        let want_abs: f64 = c
+            .iter()
+            .enumerate()
+            .map(|(k, x)| x.abs() * w.powi(k as i32))
+            .sum();
+        assert!((abs - want_abs).abs() < 1e-15 * want_abs);
+    }
+
+    #[test]
+    fn too_many_terms_are_refused() {
+        let t: (&[f64], &[f64]) = (&[1.0, 0.5, 0.1, 0.01], &[2.0, 0.3, 1.0]);
+        assert!(Rational::new(&[t; MAX_TERMS]).is_some());
+        assert!(Rational::new(&[t; MAX_TERMS + 1]).is_none());
+    }
+}
