@@ -68,8 +68,8 @@ pub enum FrfMethod {
 /// result (the deep roll-off of long chains).
 ///
 /// The modal sums run in the processor's widest vector instructions (chosen
-/// at run time); grids of 2048 frequencies or more are evaluated in one piece
-/// per thread of rayon's pool (`RAYON_NUM_THREADS=1` keeps them on one
+/// at run time); large grids (frequencies × terms ≥ 100 000) are evaluated
+/// in one piece per thread of rayon's pool (`RAYON_NUM_THREADS=1` keeps them on one
 /// thread), with the same result to the last bit as one thread. A grid cut
 /// into slices gives the same values to rounding (within 1e-11), not always
 /// to the last bit: blocks start at the start of each call.
@@ -123,10 +123,13 @@ struct Residues {
     p2: Vec<C64>,
 }
 
-/// Grids of at least this many frequencies are evaluated in parallel, one
-/// piece per thread of rayon's pool (below it the thread hand-off costs more
-/// than it saves).
-const PARALLEL_MIN_FREQS: usize = 2048;
+/// Grids whose work (frequencies × [`ModalTerms::cost`], or × 8 n for the
+/// direct method) reaches this are evaluated in parallel, one piece per
+/// thread of rayon's pool. Handing a piece to a sleeping thread costs tens
+/// of µs on the 2-core build machine: 10 000 frequencies of the 4-DoF seat
+/// model (rational route, ~45 µs on one thread) ran no faster on two, while
+/// the 24-DoF chain's (24 terms, 1.7 ms) ran 1.4× faster.
+const PARALLEL_MIN_WORK: usize = 100_000;
 
 /// One response request, shared by the pieces of a parallel evaluation.
 struct Job<'a> {
@@ -347,7 +350,12 @@ impl FrequencyResponse {
             terms: terms.as_ref(),
             input,
         };
-        if freqs_hz.len() >= PARALLEL_MIN_FREQS && rayon::current_num_threads() > 1 {
+        let per_freq = terms
+            .as_ref()
+            .map_or(8 * self.sys.n_dofs(), ModalTerms::cost);
+        if freqs_hz.len().saturating_mul(per_freq) >= PARALLEL_MIN_WORK
+            && rayon::current_num_threads() > 1
+        {
             // Pieces in parallel; the first error in frequency order wins,
             // as in the serial loop.
             // One piece per thread (whole blocks): measured 1.3× faster on

@@ -351,6 +351,16 @@ impl ModalTerms {
         }
     }
 
+    /// The relative work per frequency: the number of terms, or 2 when the
+    /// rational route (a few Horner steps) is expected to carry it.
+    pub(crate) fn cost(&self) -> usize {
+        if self.rational.is_some() {
+            2
+        } else {
+            self.terms.len().max(1)
+        }
+    }
+
     /// Pair terms and single terms.
     #[cfg(test)]
     fn counts(&self) -> (usize, usize) {

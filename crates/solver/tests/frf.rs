@@ -425,7 +425,8 @@ proptest! {
 /// what the serial loop gives for its short slices, for every quantity, on
 /// every fixture and on a long chain whose roll-off falls back to the direct
 /// solve.
-/// A grid of 2048 frequencies or more runs in pieces on rayon's pool: the
+/// A large grid runs in pieces on rayon's pool (here the 24-body chain's:
+/// 5000 frequencies × 24 terms; the small models stay on one thread): the
 /// result is the one a single thread gives, to the last bit, and a grid cut
 /// into slices gives the same values to rounding (a slice's blocks start
 /// elsewhere, and a block may choose the other of two sums that are both
