@@ -228,6 +228,13 @@ pub(crate) fn norm1(a: &DMatrix<C64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The 1-norm of a real matrix.
+pub(crate) fn norm1_real(a: &DMatrix<f64>) -> f64 {
+    a.column_iter()
+        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -294,12 +301,6 @@ mod tests {
                 assert!((d.v.column(k).norm() - 1.0).abs() < 1e-14);
             }
         }
-    }
-
-    fn norm1_real(a: &DMatrix<f64>) -> f64 {
-        a.column_iter()
-            .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
-            .fold(0.0, f64::max)
     }
 
     /// Two identical bodies on one base: every eigenvalue is double, the

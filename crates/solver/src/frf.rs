@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use wbv_mdof::System;
 
 use crate::band::{BandSystem, BandWork, LANE_BATCH, LaneWork};
-use crate::diagonal::{Diagonal, diagonalize, norm1};
+use crate::diagonal::{Diagonal, diagonalize, norm1, norm1_real};
 use crate::error::{Error, Result, check_freqs, input_index, output_index};
 use crate::modal_sum::{BLOCK, BlockScratch, ModalTerms, Trust};
 use crate::state::{
@@ -587,12 +587,6 @@ pub(crate) fn is_rigid(sys: &System, influence: &DMatrix<f64>, b: usize) -> bool
     k_rel <= RIGID_TOLERANCE
         && c_rel <= RIGID_TOLERANCE
         && damping_residual(sys, influence, b) <= RIGID_TOLERANCE
-}
-
-fn norm1_real(a: &DMatrix<f64>) -> f64 {
-    a.column_iter()
-        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
-        .fold(0.0, f64::max)
 }
 
 /// A response by direct solve at `ω > 0` (band LU of `K − ω² M + iω C` with
