@@ -20,8 +20,9 @@
 //! frequency; where it exceeds half the accepted error, the frequency is
 //! left to the term-by-term sum. Small models pass everywhere (the 4-DoF
 //! seat model, two pairs and four real eigenvalues, at every frequency of
-//! 0.1–50 Hz; its actual error there is 6e-14 against a direct solve), long
-//! chains almost nowhere, which is why the route is kept to a few terms.
+//! 0.1–50 Hz; the same form evaluated in numpy is within 6e-14 of a direct
+//! solve there), long chains almost nowhere, which is why the route is kept
+//! to a few terms.
 
 /// The most terms (conjugate pairs and real eigenvalues) summed as one
 /// rational function: beyond it the polynomial coefficients lose too much
