@@ -154,12 +154,9 @@ pub(crate) fn output_index(sys: &wbv_mdof::System, label: &str) -> Result<usize>
 
 /// Checks a frequency list: finite and non-negative.
 pub(crate) fn check_freqs(freqs_hz: &[f64]) -> Result<()> {
-    // One branch-free pass first (NaN fails the comparisons); the index only
-    // when something is wrong.
-    if freqs_hz
-        .iter()
-        .fold(true, |ok, &f| ok & (0.0..=f64::MAX).contains(&f))
-    {
+    // One branch-free vector pass first (NaN fails the comparisons); the
+    // index only when something is wrong.
+    if pulp::Arch::new().dispatch(AllFrequenciesValid(freqs_hz)) {
         return Ok(());
     }
     for (index, &value) in freqs_hz.iter().enumerate() {
@@ -168,6 +165,40 @@ pub(crate) fn check_freqs(freqs_hz: &[f64]) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Whether every value is finite and non-negative, a vector at a time with
+/// the instruction set chosen at run time.
+struct AllFrequenciesValid<'a>(&'a [f64]);
+
+impl pulp::WithSimd for AllFrequenciesValid<'_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> bool {
+        let (full, tail) = S::as_simd_f64s(self.0);
+        let (zero, max) = (simd.splat_f64s(0.0), simd.splat_f64s(f64::MAX));
+        let in_range = |v: S::f64s| {
+            simd.and_m64s(
+                simd.greater_than_or_equal_f64s(v, zero),
+                simd.less_than_or_equal_f64s(v, max),
+            )
+        };
+        let mut ok = [simd.greater_than_or_equal_f64s(zero, zero); 4];
+        let quads = full.chunks_exact(4);
+        let rest = quads.remainder();
+        for q in quads {
+            for k in 0..4 {
+                ok[k] = simd.and_m64s(ok[k], in_range(q[k]));
+            }
+        }
+        for &v in rest {
+            ok[0] = simd.and_m64s(ok[0], in_range(v));
+        }
+        let all = simd.and_m64s(simd.and_m64s(ok[0], ok[1]), simd.and_m64s(ok[2], ok[3]));
+        let lanes = simd.select_f64s(all, simd.splat_f64s(1.0), zero);
+        simd.reduce_min_f64s(lanes) > 0.5 && tail.iter().all(|f| (0.0..=f64::MAX).contains(f))
+    }
 }
 
 /// Checks a series: every sample finite.

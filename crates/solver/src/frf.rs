@@ -342,7 +342,6 @@ impl FrequencyResponse {
             }
             FrfMethod::Direct => None,
         };
-        let mut result = vec![C64::new(0.0, 0.0); freqs_hz.len()];
         let job = Job {
             b,
             quantity,
@@ -364,20 +363,29 @@ impl FrequencyResponse {
                 .len()
                 .div_ceil(rayon::current_num_threads())
                 .next_multiple_of(BLOCK);
-            let outcomes: Vec<Result<()>> = freqs_hz
+            let pieces: Vec<Result<Vec<C64>>> = freqs_hz
                 .par_chunks(piece)
-                .zip(result.par_chunks_mut(piece))
-                .map(|(freqs, out)| self.evaluate_into(&job, freqs, out))
+                .map(|freqs| {
+                    let mut out = Vec::with_capacity(freqs.len());
+                    self.evaluate_into(&job, freqs, &mut out).map(|()| out)
+                })
                 .collect();
-            outcomes.into_iter().collect::<Result<()>>()?;
+            let mut result = Vec::with_capacity(freqs_hz.len());
+            for piece in pieces {
+                result.extend_from_slice(&piece?);
+            }
+            Ok(result)
         } else {
+            let mut result = Vec::with_capacity(freqs_hz.len());
             self.evaluate_into(&job, freqs_hz, &mut result)?;
+            Ok(result)
         }
-        Ok(result)
     }
 
-    /// The response of `job` at `freqs_hz` into `out` (same length).
-    fn evaluate_into(&self, job: &Job<'_>, freqs_hz: &[f64], out: &mut [C64]) -> Result<()> {
+    /// The response of `job` at `freqs_hz`, appended to `out` a block at a
+    /// time (each block's values are written while its memory is in cache,
+    /// rather than after a zeroing pass over the whole result).
+    fn evaluate_into(&self, job: &Job<'_>, freqs_hz: &[f64], out: &mut Vec<C64>) -> Result<()> {
         let Job {
             b,
             quantity,
@@ -396,11 +404,14 @@ impl FrequencyResponse {
             self.sys.base_stiffness[(b, b)],
             self.sys.base_damping[(b, b)],
         );
-        for (block, result) in freqs_hz.chunks(BLOCK).zip(out.chunks_mut(BLOCK)) {
+        for block in freqs_hz.chunks(BLOCK) {
             let len = block.len();
+            let start = out.len();
+            out.resize(start + len, C64::new(0.0, 0.0));
+            let result = &mut out[start..];
             // The modal values first, straight into the result (the
             // untrusted and the 0 Hz ones are replaced below).
-            let all_trusted = match terms {
+            let (all_trusted, lowest) = match terms {
                 Some(t) => t.evaluate_block(
                     block,
                     2.0 * PI,
@@ -410,9 +421,10 @@ impl FrequencyResponse {
                     &mut trust,
                     &mut scratch,
                 ),
-                None => false,
+                None => (false, block.iter().fold(f64::INFINITY, |a, &f| a.min(f))),
             };
-            let has_zero = block.iter().fold(false, |z, &f| z | (f == 0.0));
+            // Frequencies are non-negative (checked), so a zero is the lowest.
+            let has_zero = lowest == 0.0;
             let displacement = matches!(quantity, Quantity::Displacement { .. });
             if all_trusted && !has_zero && displacement {
                 continue;

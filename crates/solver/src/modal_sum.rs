@@ -409,9 +409,9 @@ impl ModalTerms {
     /// most [`BLOCK`]; `to_omega = 2π` for frequencies in Hz), with
     /// `eps_cond = ε·cond(V)` and the accepted relative rounding error
     /// `limit`, into `sums` (same length as `freqs`), and how far each can be
-    /// trusted into `trust`. Returns whether every sum is trusted. `scratch`
-    /// (each term's error polynomial and its block bound) is reused across
-    /// calls.
+    /// trusted into `trust`. Returns whether every sum is trusted, and the
+    /// lowest of `freqs` (`∞` when empty). `scratch` (each term's error
+    /// polynomial and the block's values) is reused across calls.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn evaluate_block(
         &self,
@@ -422,7 +422,7 @@ impl ModalTerms {
         sums: &mut [C64],
         trust: &mut [Trust; BLOCK],
         scratch: &mut BlockScratch,
-    ) -> bool {
+    ) -> (bool, f64) {
         let op = self.block_op(freqs, to_omega, eps_cond, limit, sums, trust, scratch);
         // Compiled for the best instruction set the processor offers.
         self.arch.dispatch(op)
@@ -444,11 +444,6 @@ impl ModalTerms {
             freqs.len() <= BLOCK && sums.len() == freqs.len(),
             "at most {BLOCK} frequencies per block, one sum each"
         );
-        // Every denominator of the block provably in [1/SAFE, SAFE]: the
-        // per-frequency range check is not needed.
-        let (lo, hi) = extent(freqs);
-        let w_max = to_omega * hi;
-        let proven = self.floors_safe && self.terms.iter().all(|t| t.ceiling(w_max) <= SAFE);
         let BlockScratch {
             errors,
             errors_key,
@@ -470,22 +465,6 @@ impl ModalTerms {
             }));
             *errors_key = Some(key);
         }
-        // The error sum bounded for the whole block: each term's error
-        // magnitude at w_max (its coefficients are non-negative) over the
-        // least denominator on [w_min, w_max], inflated for their rounding.
-        let w_min = to_omega * lo;
-        let scale = self.terms.len() as f64 * eps_cond * eps_cond;
-        let block_error: f64 = self
-            .terms
-            .iter()
-            .zip(errors.iter())
-            .map(|(t, e)| {
-                let [c0, c1, c2, c3] = e.coefficients;
-                let e_max = ((c3 * w_max + c2) * w_max + c1) * w_max + c0;
-                e_max * e_max / t.least_denominator(w_min, w_max)
-            })
-            .sum();
-        let block_bound = scale * block_error * BLOCK_BOUND_MARGIN;
         BlockSums {
             terms: &self.terms,
             pairs: self.pairs,
@@ -501,14 +480,13 @@ impl ModalTerms {
             rational: self.rational.as_ref(),
             freqs,
             to_omega,
-            scale,
-            block_bound: if block_bound.is_finite() {
-                block_bound
-            } else {
-                f64::INFINITY
-            },
+            // Set by `BlockSums::bound_block` from the block's range.
+            w_max: f64::INFINITY,
+            scale: self.terms.len() as f64 * eps_cond * eps_cond,
+            block_bound: f64::INFINITY,
+            floors_safe: self.floors_safe,
             limit2: limit * limit,
-            checked: !proven,
+            checked: true,
             resonant: self.resonant,
             sums,
             trust,
@@ -559,28 +537,33 @@ pub(crate) struct ErrorTerm {
 }
 
 /// The smallest and the largest of `values` (finite, ≥ 0; `(∞, 0)` when
-/// empty), in eight independent running minima and maxima, so that the loop
-/// vectorizes instead of waiting on one chain.
-fn extent(values: &[f64]) -> (f64, f64) {
-    let mut lo = [f64::INFINITY; 8];
-    let mut hi = [0.0f64; 8];
-    let chunks = values.chunks_exact(8);
-    let tail = chunks.remainder();
-    for c in chunks {
-        for ((l, h), &v) in lo.iter_mut().zip(hi.iter_mut()).zip(c) {
-            *l = if v < *l { v } else { *l };
-            *h = if v > *h { v } else { *h };
+/// empty), in four independent running minima and maxima of whole vectors,
+/// so that the loop does not wait on one chain.
+#[inline(always)]
+fn extent<S: pulp::Simd>(simd: S, values: &[f64]) -> (f64, f64) {
+    let (full, tail) = S::as_simd_f64s(values);
+    let mut lo = [simd.splat_f64s(f64::INFINITY); 4];
+    let mut hi = [simd.splat_f64s(0.0); 4];
+    let quads = full.chunks_exact(4);
+    let rest = quads.remainder();
+    for q in quads {
+        for k in 0..4 {
+            lo[k] = simd.min_f64s(lo[k], q[k]);
+            hi[k] = simd.max_f64s(hi[k], q[k]);
         }
     }
-    for &v in tail {
-        lo[0] = if v < lo[0] { v } else { lo[0] };
-        hi[0] = if v > hi[0] { v } else { hi[0] };
+    for &v in rest {
+        lo[0] = simd.min_f64s(lo[0], v);
+        hi[0] = simd.max_f64s(hi[0], v);
     }
-    let lo = lo
-        .iter()
-        .fold(f64::INFINITY, |a, &b| if b < a { b } else { a });
-    let hi = hi.iter().fold(0.0, |a: f64, &b| if b > a { b } else { a });
-    (lo, hi)
+    let lo = simd.min_f64s(simd.min_f64s(lo[0], lo[1]), simd.min_f64s(lo[2], lo[3]));
+    let hi = simd.max_f64s(simd.max_f64s(hi[0], hi[1]), simd.max_f64s(hi[2], hi[3]));
+    let (mut l, mut h) = (simd.reduce_min_f64s(lo), simd.reduce_max_f64s(hi));
+    for &v in tail {
+        l = l.min(v);
+        h = h.max(v);
+    }
+    (l, h)
 }
 
 /// [`block_sums`] as a [`pulp::WithSimd`] operation, so that it is compiled
@@ -593,7 +576,11 @@ struct BlockSums<'a> {
     errors: &'a [ErrorTerm],
     freqs: &'a [f64],
     to_omega: f64,
+    /// The block's highest frequency (rad/s).
+    w_max: f64,
     scale: f64,
+    /// Whether every term's least denominator is at least `1/SAFE`.
+    floors_safe: bool,
     /// `scale` times a bound of every frequency's error sum (infinite when
     /// there is none).
     block_bound: f64,
@@ -617,14 +604,25 @@ struct BlockSums<'a> {
 }
 
 impl pulp::WithSimd for BlockSums<'_> {
-    type Output = bool;
+    /// Whether every sum is trusted, and the block's lowest frequency.
+    type Output = (bool, f64);
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(mut self, simd: S) -> bool {
+    fn with_simd<S: pulp::Simd>(mut self, simd: S) -> (bool, f64) {
+        let (lo, hi) = extent(simd, self.freqs);
+        self.bound_block(lo, hi);
+        (self.sums_of_block(simd), lo)
+    }
+}
+
+impl BlockSums<'_> {
+    /// The block's sums and verdicts; whether every sum is trusted.
+    #[inline(always)]
+    fn sums_of_block<S: pulp::Simd>(&mut self, simd: S) -> bool {
         // The rational route first, where there is one; the frequencies it
         // does not clear are summed term by term.
         if let Some(r) = self.rational
-            && rational_block(simd, r, &mut self)
+            && rational_block(simd, r, self)
         {
             return true;
         }
@@ -652,59 +650,79 @@ impl pulp::WithSimd for BlockSums<'_> {
 }
 
 /// The rational route on one block: its values and verdicts into the
-/// scratch, and, when every frequency is trusted, into the result.
+/// scratch, and, when every frequency is trusted, into the result. The
+/// rounding bound first takes the magnitude polynomials' ceilings over the
+/// block (half the work); only if that does not clear every frequency is it
+/// taken at each frequency, so the verdicts are those of the per-frequency
+/// bound.
 #[inline(always)]
 fn rational_block<S: pulp::Simd>(simd: S, r: &Rational, op: &mut BlockSums<'_>) -> bool {
+    let ceilings = r.magnitude_ceiling(op.w_max);
+    rational_block_with::<S, false>(simd, r, op, ceilings)
+        || rational_block_with::<S, true>(simd, r, op, ceilings)
+}
+
+/// [`rational_block`] with the magnitude polynomials at each frequency
+/// (`MAGNITUDES`) or their ceilings `ceilings`.
+#[inline(always)]
+fn rational_block_with<S: pulp::Simd, const MAGNITUDES: bool>(
+    simd: S,
+    r: &Rational,
+    op: &mut BlockSums<'_>,
+    ceilings: (f64, f64),
+) -> bool {
     let lanes = S::F64_LANES;
     assert!(lanes <= MAX_LANES, "{lanes} lanes");
     let one = simd.splat_f64s(1.0);
     let zero = simd.splat_f64s(0.0);
     let iota = simd.partial_load_f64s(&IOTA[..lanes]);
     let half_limit2 = 0.25 * op.limit2;
-    let mut every = one;
     let to_w = simd.splat_f64s(op.to_omega);
     let (full, tail) = S::as_simd_f64s(op.freqs);
     let nh = full.len() * lanes;
+    let mut every = one;
     {
         let (re_h, _) = S::as_mut_simd_f64s(&mut op.tf_re[..nh]);
         let (im_h, _) = S::as_mut_simd_f64s(&mut op.tf_im[..nh]);
         let (good_h, _) = S::as_mut_simd_f64s(&mut op.tf_good[..nh]);
-        // Two vectors at a time where the registers allow (32 with
-        // AVX-512), so that their dependency chains overlap.
-        let pairs = if lanes == MAX_LANES {
-            full.len() / 2
-        } else {
-            0
+        // Several vectors at a time (four with AVX-512's 32 registers, two
+        // otherwise), so that their dependency chains overlap and two share
+        // a division; the rest one at a time.
+        let out = &mut GroupOut {
+            re: re_h,
+            im: im_h,
+            good: good_h,
+            every: &mut every,
         };
-        for k in 0..pairs {
-            let w = [
-                simd.mul_f64s(full[2 * k], to_w),
-                simd.mul_f64s(full[2 * k + 1], to_w),
-            ];
-            let (hr, hi, ok) = rational::values(simd, r, w, half_limit2, op.block_bound);
-            for p in 0..2 {
-                let g = simd.select_f64s(ok[p], one, zero);
-                every = simd.min_f64s(every, g);
-                re_h[2 * k + p] = hr[p];
-                im_h[2 * k + p] = hi[p];
-                good_h[2 * k + p] = g;
+        let bound = op.block_bound;
+        let size = if lanes == MAX_LANES { 4 } else { 2 };
+        let grouped = full.len() / size * size;
+        for k in (0..grouped).step_by(size) {
+            if size == 4 {
+                let w: [S::f64s; 4] = core::array::from_fn(|p| simd.mul_f64s(full[k + p], to_w));
+                let (hr, hi, ok) =
+                    rational::values::<S, 4, MAGNITUDES>(simd, r, w, half_limit2, bound, ceilings);
+                out.put(simd, k, &hr, &hi, &ok);
+            } else {
+                let w: [S::f64s; 2] = core::array::from_fn(|p| simd.mul_f64s(full[k + p], to_w));
+                let (hr, hi, ok) =
+                    rational::values::<S, 2, MAGNITUDES>(simd, r, w, half_limit2, bound, ceilings);
+                out.put(simd, k, &hr, &hi, &ok);
             }
         }
-        for k in 2 * pairs..full.len() {
-            let w = [simd.mul_f64s(full[k], to_w)];
-            let ([hr], [hi], [ok]) = rational::values(simd, r, w, half_limit2, op.block_bound);
-            let g = simd.select_f64s(ok, one, zero);
-            every = simd.min_f64s(every, g);
-            re_h[k] = hr;
-            im_h[k] = hi;
-            good_h[k] = g;
+        for (k, &f) in full.iter().enumerate().skip(grouped) {
+            let w = [simd.mul_f64s(f, to_w)];
+            let (hr, hi, ok) =
+                rational::values::<S, 1, MAGNITUDES>(simd, r, w, half_limit2, bound, ceilings);
+            out.put(simd, k, &hr, &hi, &ok);
         }
     }
     if !tail.is_empty() {
         let n = tail.len();
         let len = nh + n;
         let w = [simd.mul_f64s(simd.partial_load_f64s(tail), to_w)];
-        let ([hr], [hi], [ok]) = rational::values(simd, r, w, half_limit2, op.block_bound);
+        let ([hr], [hi], [ok]) =
+            rational::values::<S, 1, MAGNITUDES>(simd, r, w, half_limit2, op.block_bound, ceilings);
         let missing = simd.greater_than_or_equal_f64s(iota, simd.splat_f64s(n as f64));
         let g = simd.select_f64s(simd.or_m64s(ok, missing), one, zero);
         every = simd.min_f64s(every, g);
@@ -728,7 +746,60 @@ fn rational_block<S: pulp::Simd>(simd: S, r: &Rational, op: &mut BlockSums<'_>) 
     true
 }
 
+/// Where [`rational_block_with`] puts the values and verdicts of its whole
+/// vectors, and the least verdict so far (1 trusted, 0 not).
+struct GroupOut<'a, S: pulp::Simd> {
+    re: &'a mut [S::f64s],
+    im: &'a mut [S::f64s],
+    good: &'a mut [S::f64s],
+    every: &'a mut S::f64s,
+}
+
+impl<S: pulp::Simd> GroupOut<'_, S> {
+    /// The values `hr + i hi` and verdicts `ok` of vectors `k, k + 1, …`.
+    #[inline(always)]
+    fn put(&mut self, simd: S, k: usize, hr: &[S::f64s], hi: &[S::f64s], ok: &[S::m64s]) {
+        let (one, zero) = (simd.splat_f64s(1.0), simd.splat_f64s(0.0));
+        for p in 0..hr.len() {
+            let g = simd.select_f64s(ok[p], one, zero);
+            *self.every = simd.min_f64s(*self.every, g);
+            self.re[k + p] = hr[p];
+            self.im[k + p] = hi[p];
+            self.good[k + p] = g;
+        }
+    }
+}
+
 impl BlockSums<'_> {
+    /// What the block's range `[lo, hi]` (of `freqs`) proves: the highest
+    /// `ω`, whether every denominator is provably in `[1/SAFE, SAFE]` (then
+    /// the per-frequency range check is not needed), and the error sum
+    /// bounded for the whole block: each term's error magnitude at `w_max`
+    /// (its coefficients are non-negative) over the least denominator on
+    /// `[w_min, w_max]`, inflated for their rounding.
+    #[inline(always)]
+    fn bound_block(&mut self, lo: f64, hi: f64) {
+        let (w_min, w_max) = (self.to_omega * lo, self.to_omega * hi);
+        self.w_max = w_max;
+        self.checked = !(self.floors_safe && self.terms.iter().all(|t| t.ceiling(w_max) <= SAFE));
+        let block_error: f64 = self
+            .terms
+            .iter()
+            .zip(self.errors.iter())
+            .map(|(t, e)| {
+                let [c0, c1, c2, c3] = e.coefficients;
+                let e_max = ((c3 * w_max + c2) * w_max + c1) * w_max + c0;
+                e_max * e_max / t.least_denominator(w_min, w_max)
+            })
+            .sum();
+        let block_bound = self.scale * block_error * BLOCK_BOUND_MARGIN;
+        self.block_bound = if block_bound.is_finite() {
+            block_bound
+        } else {
+            f64::INFINITY
+        };
+    }
+
     #[inline(always)]
     fn run<S: pulp::Simd, const ERR: bool>(&mut self, simd: S) -> bool {
         match (self.checked, self.resonant) {
@@ -1223,6 +1294,8 @@ mod tests {
             type Output = bool;
             #[inline(always)]
             fn with_simd<S: pulp::Simd>(self, simd: S) -> bool {
+                let (lo, hi) = extent(simd, self.1.freqs);
+                self.1.bound_block(lo, hi);
                 rational_block(simd, self.0, self.1)
             }
         }

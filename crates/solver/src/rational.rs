@@ -181,9 +181,10 @@ impl Rational {
         // The longest chain of roundings behind one value: at most eight per
         // term in forming the coefficients (a product with a short factor
         // and an addition in each of the two updates of N), two per Horner
-        // step in u and four in recombining and squaring; doubled for margin.
+        // step in u, four in recombining and squaring and three in the
+        // reciprocal of |D|² (shared by two frequencies); doubled for margin.
         let degree = num.len.max(den.len);
-        let k = 2 * (8 * terms.len() + 2 * degree + 4);
+        let k = 2 * (8 * terms.len() + 2 * degree + 7);
         let ke = k as f64 * f64::EPSILON;
         let mut table = [[0.0; COLUMNS]; HALF];
         split_into(&mut table, num.coefficients(), N_EVEN, N_ODD, true);
@@ -198,39 +199,98 @@ impl Rational {
     }
 }
 
+impl Rational {
+    /// Upper bounds of the magnitude polynomials `Ñ(ω)` and `D̃(ω)` for every
+    /// `0 ≤ ω ≤ w_max`: their coefficients are non-negative, so they do not
+    /// decrease with `ω`, and their values at `w_max` (a Horner chain of
+    /// non-negative terms, within `2 · degree · ε` relative) are inflated by
+    /// far more than that rounding.
+    pub(crate) fn magnitude_ceiling(&self, w_max: f64) -> (f64, f64) {
+        let u = w_max * w_max;
+        let eval = |col: usize| {
+            self.table[..self.rows]
+                .iter()
+                .rev()
+                .fold(0.0, |acc, row| acc * u + row[col])
+        };
+        let inflate = 1.0 + 1e-12;
+        (
+            (eval(NA_EVEN) + w_max * eval(NA_ODD)) * inflate,
+            (eval(DA_EVEN) + w_max * eval(DA_ODD)) * inflate,
+        )
+    }
+}
+
 /// The value `N/D` at `P` vectors of frequencies `w` (rad/s), computed
 /// side by side so that their dependency chains overlap, and whether each
 /// lane is trusted: its rounding bound at most `limit / 2` of it, and the
 /// modal data's own error (`bound`, squared and in the units of `|H|²`) at
 /// most `(limit / 2)²` of `|H|²`; values not finite fail.
+///
+/// With `MAGNITUDES` the rounding bound takes `Ñ` and `D̃` at each lane's
+/// own frequency; without, the ceilings `magnitudes` (from
+/// [`Rational::magnitude_ceiling`] over the lanes' range), which halves the
+/// Horner work and can only refuse more.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-pub(crate) fn values<S: pulp::Simd, const P: usize>(
+pub(crate) fn values<S: pulp::Simd, const P: usize, const MAGNITUDES: bool>(
     simd: S,
     r: &Rational,
     w: [S::f64s; P],
     half_limit2: f64,
     bound: f64,
+    magnitudes: (f64, f64),
 ) -> ([S::f64s; P], [S::f64s; P], [S::m64s; P]) {
     let mut u = w;
     for u in &mut u {
         *u = simd.mul_f64s(*u, *u);
     }
-    // Horner's rule in u on all eight polynomials at once.
+    // Horner's rule in u on the four value polynomials, and the four
+    // magnitude ones too with `MAGNITUDES`, all at once.
+    let columns = if MAGNITUDES { COLUMNS } else { NA_EVEN };
     let mut acc = [[simd.splat_f64s(0.0); COLUMNS]; P];
     for row in r.table[..r.rows].iter().rev() {
-        for (col, &c) in row.iter().enumerate() {
+        for (col, &c) in row[..columns].iter().enumerate() {
             let c = simd.splat_f64s(c);
             for p in 0..P {
                 acc[p][col] = simd.mul_add_f64s(acc[p][col], u[p], c);
             }
         }
     }
+    let (na_max, da_max) = (simd.splat_f64s(magnitudes.0), simd.splat_f64s(magnitudes.1));
     let big = simd.splat_f64s(f64::MAX);
     let one = simd.splat_f64s(1.0);
     let two_gamma2 = simd.splat_f64s(2.0 * r.gamma * r.gamma);
     let half = simd.splat_f64s(half_limit2);
     let bound = simd.splat_f64s(bound);
+    let tiny = simd.splat_f64s(f64::MIN_POSITIVE);
+    // |D|² of every vector first, and their reciprocals from one division
+    // for two vectors (1/(ab) · b and 1/(ab) · a: the division's throughput
+    // bounds this loop otherwise), trusted only where ab is a normal number.
+    let mut d2s = [one; P];
+    let mut invs = [one; P];
+    let mut normal = [simd.less_than_f64s(one, one); P];
+    for p in 0..P {
+        let (de, d_odd) = (acc[p][D_EVEN], simd.mul_f64s(w[p], acc[p][D_ODD]));
+        d2s[p] = simd.mul_add_f64s(de, de, simd.mul_f64s(d_odd, d_odd));
+    }
+    let mut p = 0;
+    while p + 1 < P {
+        let ab = simd.mul_f64s(d2s[p], d2s[p + 1]);
+        let inv = simd.div_f64s(one, ab);
+        invs[p] = simd.mul_f64s(inv, d2s[p + 1]);
+        invs[p + 1] = simd.mul_f64s(inv, d2s[p]);
+        let ok = simd.and_m64s(
+            simd.less_than_or_equal_f64s(ab, big),
+            simd.greater_than_or_equal_f64s(ab, tiny),
+        );
+        (normal[p], normal[p + 1]) = (ok, ok);
+        p += 2;
+    }
+    if p < P {
+        invs[p] = simd.div_f64s(one, d2s[p]);
+        normal[p] = simd.less_than_or_equal_f64s(d2s[p], big);
+    }
     let mut hr = [one; P];
     let mut hi = [one; P];
     let mut oks = [simd.less_than_f64s(one, one); P];
@@ -239,12 +299,17 @@ pub(crate) fn values<S: pulp::Simd, const P: usize>(
         let (ne, de) = (a[N_EVEN], a[D_EVEN]);
         let no = simd.mul_f64s(w[p], a[N_ODD]);
         let d_odd = simd.mul_f64s(w[p], a[D_ODD]);
-        let na = simd.mul_add_f64s(w[p], a[NA_ODD], a[NA_EVEN]);
-        let da = simd.mul_add_f64s(w[p], a[DA_ODD], a[DA_EVEN]);
+        let (na, da) = if MAGNITUDES {
+            (
+                simd.mul_add_f64s(w[p], a[NA_ODD], a[NA_EVEN]),
+                simd.mul_add_f64s(w[p], a[DA_ODD], a[DA_EVEN]),
+            )
+        } else {
+            (na_max, da_max)
+        };
         // H = N conj(D) / |D|².
         let n2 = simd.mul_add_f64s(ne, ne, simd.mul_f64s(no, no));
-        let d2 = simd.mul_add_f64s(de, de, simd.mul_f64s(d_odd, d_odd));
-        let inv = simd.div_f64s(one, d2);
+        let (d2, inv) = (d2s[p], invs[p]);
         let re = simd.mul_add_f64s(ne, de, simd.mul_f64s(no, d_odd));
         let im = simd.mul_add_f64s(no, de, simd.neg_f64s(simd.mul_f64s(ne, d_odd)));
         hr[p] = simd.mul_f64s(re, inv);
@@ -261,7 +326,10 @@ pub(crate) fn values<S: pulp::Simd, const P: usize>(
                 simd.mul_f64s(simd.mul_f64s(da, da), n2),
             ),
         );
-        let mut ok = simd.less_than_or_equal_f64s(lhs, simd.mul_f64s(half, nd));
+        let mut ok = simd.and_m64s(
+            normal[p],
+            simd.less_than_or_equal_f64s(lhs, simd.mul_f64s(half, nd)),
+        );
         ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(nd, big));
         ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(lhs, big));
         ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(n2, simd.mul_f64s(big, d2)));
@@ -304,6 +372,48 @@ mod tests {
             .map(|(k, x)| x.abs() * w.powi(k as i32))
             .sum();
         assert!((abs - want_abs).abs() < 1e-15 * want_abs);
+    }
+
+    /// The magnitude ceilings bound `Ñ(ω) = Σ_k ñ_k Π_{j≠k} q̃_j` and
+    /// `D̃(ω) = Π_k q̃_k` on `[0, w_max]` (evaluated here term by term at `ω`,
+    /// not from the combined coefficients) and are tight at `w_max`.
+    #[test]
+    fn magnitude_ceilings_bound_the_magnitudes_below_w_max() {
+        let terms: [(&[f64], &[f64]); 4] = [
+            (&[1.0, -0.5, 0.1, -0.01], &[900.0, 3.0, 1.0]),
+            (&[-2.0, 0.3], &[40.0, 1.0]),
+            (&[0.7, 0.2, -0.05, 0.003], &[1.6e4, 25.0, 1.0]),
+            (&[5.0], &[7.0, 1.0]),
+        ];
+        let r = Rational::new(&terms).expect("four terms");
+        let at = |c: &[f64], w: f64| -> f64 {
+            c.iter()
+                .enumerate()
+                .map(|(i, x)| x.abs() * w.powi(i as i32))
+                .sum()
+        };
+        let magnitudes = |w: f64| -> (f64, f64) {
+            let d: f64 = terms.iter().map(|(_, q)| at(q, w)).product();
+            let n: f64 = (0..terms.len())
+                .map(|k| {
+                    let others: f64 = (0..terms.len())
+                        .filter(|&j| j != k)
+                        .map(|j| at(terms[j].1, w))
+                        .product();
+                    at(terms[k].0, w) * others
+                })
+                .sum();
+            (n, d)
+        };
+        for w_max in [0.0, 0.3, 5.0, 60.0, 300.0] {
+            let (n_max, d_max) = r.magnitude_ceiling(w_max);
+            for i in 0..=50 {
+                let (n, d) = magnitudes(w_max * i as f64 / 50.0);
+                assert!(n <= n_max && d <= d_max, "w_max {w_max}, step {i}");
+            }
+            let (n, d) = magnitudes(w_max);
+            assert!(n_max <= n * (1.0 + 1e-11) && d_max <= d * (1.0 + 1e-11));
+        }
     }
 
     #[test]
