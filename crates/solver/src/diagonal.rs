@@ -3,8 +3,8 @@
 //! Two routes, the first tried first:
 //!
 //! * **Symmetric** (stiffness and damping symmetric, as every assembled model
-//!   has them): the eigenvalues from the real Schur form (nalgebra's Francis
-//!   QR, eigenvalues only), then each eigenvector from the quadratic
+//!   has them): the eigenvalues by the Francis QR iteration without Schur
+//!   vectors ([`crate::eigenvalues`]), then each eigenvector from the quadratic
 //!   eigenproblem `(λ² I + λ C̃ + K̃) p = 0` of size `n` (a null vector by
 //!   elimination with complete pivoting), `v = [s p; λ p]`. Because `K̃` and
 //!   `C̃` are symmetric, the left eigenvector is `u = [−K̃ p / (s λ); p]`, so
@@ -12,11 +12,12 @@
 //!   The result is checked, `‖I − V W‖₁` enters the reconstruction bound, and
 //!   the route gives way to the general one when the problem is not
 //!   symmetric, an eigenvalue is repeated (a null space of dimension two) or
-//!   the Schur iteration does not converge.
+//!   the QR iteration does not converge.
 //! * **General**: faer's eigen solver for `V` and an LU inverse for `W`.
 
-use nalgebra::{DMatrix, DVector, Schur};
+use nalgebra::{DMatrix, DVector};
 
+use crate::eigenvalues::eigenvalues;
 use crate::state::{BalancedState, C64, eigen};
 
 /// A diagonalization of the balanced state matrix.
@@ -40,10 +41,6 @@ const SYMMETRY: f64 = 8.0 * f64::EPSILON;
 /// fraction of `|λ|² + |λ| max|C̃| + max|K̃|` means a (nearly) repeated
 /// eigenvalue.
 const SIMPLE_PIVOT: f64 = 1e-8;
-
-/// Francis QR sweeps allowed per eigenvalue before the symmetric route gives
-/// way (LAPACK's `dlahqr` allows 30).
-const SWEEPS_PER_EIGENVALUE: usize = 30;
 
 /// Most DoFs for which the symmetric route is tried. Planning chains of
 /// n bodies (best of 200): symmetric 10.5 / 51 / 327 / 1129 µs against
@@ -97,8 +94,7 @@ pub(crate) fn symmetric(state: &BalancedState) -> Option<Diagonal> {
     }
     let kt_max = kt.amax();
     let ct_max = ct.amax();
-    let schur = Schur::try_new(a.clone(), f64::EPSILON, SWEEPS_PER_EIGENVALUE * m)?;
-    let lambdas: Vec<C64> = schur.complex_eigenvalues().iter().copied().collect();
+    let lambdas = eigenvalues(a)?;
     let mut v = DMatrix::zeros(m, m);
     let mut w = DMatrix::zeros(m, m);
     let mut q = DMatrix::zeros(n, n);

@@ -63,6 +63,7 @@
 
 mod band;
 mod diagonal;
+mod eigenvalues;
 mod error;
 mod fit;
 mod frf;

@@ -52,22 +52,19 @@ impl Poly {
         &self.c[..self.len]
     }
 
-    /// `self ← self · q` in place (from the top down, so that every
-    /// coefficient read is still the old one); `false` past [`MAX_COEFFS`].
+    /// `self ← self · q`; `false` past [`MAX_COEFFS`].
     fn times(&mut self, q: &[f64]) -> bool {
         let len = self.len + q.len() - 1;
         if len > MAX_COEFFS {
             return false;
         }
-        for i in (0..len).rev() {
-            let mut acc = 0.0;
-            for (j, &qj) in q.iter().enumerate() {
-                if j <= i && i - j < self.len {
-                    acc += self.c[i - j] * qj;
-                }
+        let mut c = [0.0; MAX_COEFFS];
+        for (i, &x) in self.c[..self.len].iter().enumerate() {
+            for (cij, &y) in c[i..].iter_mut().zip(q) {
+                *cij += x * y;
             }
-            self.c[i] = acc;
         }
+        self.c = c;
         self.len = len;
         true
     }
@@ -79,8 +76,8 @@ impl Poly {
             return false;
         }
         for (i, &x) in p.coefficients().iter().enumerate() {
-            for (j, &y) in q.iter().enumerate() {
-                self.c[i + j] += x * y;
+            for (cij, &y) in self.c[i..].iter_mut().zip(q) {
+                *cij += x * y;
             }
         }
         self.len = self.len.max(len);
@@ -247,9 +244,18 @@ pub(crate) fn values<S: pulp::Simd, const P: usize, const MAGNITUDES: bool>(
     }
     // Horner's rule in u on the four value polynomials, and the four
     // magnitude ones too with `MAGNITUDES`, all at once.
+    // The top row starts the chains (the first step from zero is exact).
     let columns = if MAGNITUDES { COLUMNS } else { NA_EVEN };
+    let last = r.rows.max(1) - 1;
+    let (top, rows) = (&r.table[last], &r.table[..last]);
     let mut acc = [[simd.splat_f64s(0.0); COLUMNS]; P];
-    for row in r.table[..r.rows].iter().rev() {
+    for (col, &c) in top[..columns].iter().enumerate() {
+        let c = simd.splat_f64s(c);
+        for acc in &mut acc {
+            acc[col] = c;
+        }
+    }
+    for row in rows.iter().rev() {
         for (col, &c) in row[..columns].iter().enumerate() {
             let c = simd.splat_f64s(c);
             for p in 0..P {
@@ -257,10 +263,15 @@ pub(crate) fn values<S: pulp::Simd, const P: usize, const MAGNITUDES: bool>(
             }
         }
     }
-    let (na_max, da_max) = (simd.splat_f64s(magnitudes.0), simd.splat_f64s(magnitudes.1));
     let big = simd.splat_f64s(f64::MAX);
     let one = simd.splat_f64s(1.0);
-    let two_gamma2 = simd.splat_f64s(2.0 * r.gamma * r.gamma);
+    let two_gamma2 = 2.0 * r.gamma * r.gamma;
+    // 2γ²Ñ² and −2γ²D̃² with the ceilings.
+    let (c_n_max, neg_c_d_max) = (
+        simd.splat_f64s(two_gamma2 * magnitudes.0 * magnitudes.0),
+        simd.splat_f64s(-two_gamma2 * magnitudes.1 * magnitudes.1),
+    );
+    let two_gamma2 = simd.splat_f64s(two_gamma2);
     let half = simd.splat_f64s(half_limit2);
     let bound = simd.splat_f64s(bound);
     let tiny = simd.splat_f64s(f64::MIN_POSITIVE);
@@ -299,13 +310,15 @@ pub(crate) fn values<S: pulp::Simd, const P: usize, const MAGNITUDES: bool>(
         let (ne, de) = (a[N_EVEN], a[D_EVEN]);
         let no = simd.mul_f64s(w[p], a[N_ODD]);
         let d_odd = simd.mul_f64s(w[p], a[D_ODD]);
-        let (na, da) = if MAGNITUDES {
+        let (c_n, neg_c_d) = if MAGNITUDES {
+            let na = simd.mul_add_f64s(w[p], a[NA_ODD], a[NA_EVEN]);
+            let da = simd.mul_add_f64s(w[p], a[DA_ODD], a[DA_EVEN]);
             (
-                simd.mul_add_f64s(w[p], a[NA_ODD], a[NA_EVEN]),
-                simd.mul_add_f64s(w[p], a[DA_ODD], a[DA_EVEN]),
+                simd.mul_f64s(two_gamma2, simd.mul_f64s(na, na)),
+                simd.neg_f64s(simd.mul_f64s(two_gamma2, simd.mul_f64s(da, da))),
             )
         } else {
-            (na_max, da_max)
+            (c_n_max, neg_c_d_max)
         };
         // H = N conj(D) / |D|².
         let n2 = simd.mul_add_f64s(ne, ne, simd.mul_f64s(no, no));
@@ -314,29 +327,20 @@ pub(crate) fn values<S: pulp::Simd, const P: usize, const MAGNITUDES: bool>(
         let im = simd.mul_add_f64s(no, de, simd.neg_f64s(simd.mul_f64s(ne, d_odd)));
         hr[p] = simd.mul_f64s(re, inv);
         hi[p] = simd.mul_f64s(im, inv);
-        // γ (Ñ/|N| + D̃/|D|) ≤ limit/2, squared with (a + b)² ≤ 2 (a² + b²):
-        // 2 γ² (Ñ² |D|² + D̃² |N|²) ≤ (limit/2)² |N|² |D|²; the products
-        // finite, and |H|² = |N|²/|D|² too (so are its parts).
-        let nd = simd.mul_f64s(n2, d2);
-        let lhs = simd.mul_f64s(
-            two_gamma2,
-            simd.mul_add_f64s(
-                simd.mul_f64s(na, na),
-                d2,
-                simd.mul_f64s(simd.mul_f64s(da, da), n2),
-            ),
-        );
-        let mut ok = simd.and_m64s(
+        // Trusted where 2γ²Ñ²/|N|² + 2γ²D̃²/|D|² + bound/|H|² ≤ (limit/2)²:
+        // then the rounding bound γ (Ñ/|N| + D̃/|D|) (squared with
+        // (a + b)² ≤ 2 (a² + b²)) and the modal data's error (`bound`, in the
+        // units of |H|²) are each within limit/2. Multiplied out by |N|²|D|²:
+        // c_N |D|² + bound |D|⁴ ≤ |N|² ((limit/2)² |D|² − c_D), with the
+        // right side finite (so |N|² is, and |D|² is normal: so are H's parts).
+        let rhs = simd.mul_f64s(n2, simd.mul_add_f64s(half, d2, neg_c_d));
+        let lhs = simd.mul_add_f64s(simd.mul_f64s(bound, d2), d2, simd.mul_f64s(c_n, d2));
+        let ok = simd.and_m64s(
             normal[p],
-            simd.less_than_or_equal_f64s(lhs, simd.mul_f64s(half, nd)),
-        );
-        ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(nd, big));
-        ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(lhs, big));
-        ok = simd.and_m64s(ok, simd.less_than_or_equal_f64s(n2, simd.mul_f64s(big, d2)));
-        // The modal data's error: bound ≤ (limit/2)² |N|²/|D|².
-        ok = simd.and_m64s(
-            ok,
-            simd.less_than_or_equal_f64s(simd.mul_f64s(bound, d2), simd.mul_f64s(half, n2)),
+            simd.and_m64s(
+                simd.less_than_or_equal_f64s(lhs, rhs),
+                simd.less_than_or_equal_f64s(rhs, big),
+            ),
         );
         oks[p] = ok;
     }
