@@ -209,12 +209,11 @@ pub fn simulate_with(
         .collect::<Result<Vec<_>>>()?;
     let problem = Problem::new(sys, motion, dt_s, &out_idx)?;
     let len = problem.len;
-    let mut rec = Recorder::new(&problem.out_c, &problem.out_d, len);
-    let mut record = |x: &[f64], w: &[f64]| rec.push(x, w);
+    let mut rec = Recorder::new(&problem, &problem.out_c, &problem.out_d);
     match integrator {
-        Integrator::Exact => problem.run_exact(&mut record),
-        Integrator::Newmark => problem.run_newmark(&mut record),
-        Integrator::Rk4 => problem.run_rk4(&mut record),
+        Integrator::Exact => problem.run_exact(&mut rec),
+        Integrator::Newmark => problem.run_newmark(&mut rec),
+        Integrator::Rk4 => problem.run_rk4(&mut rec),
     }
     let y = rec.finish();
     let no = out_idx.len();
@@ -235,102 +234,201 @@ pub fn simulate_with(
     })
 }
 
-/// Samples per block of the output computation.
+/// Samples per block of states handed to a [`Recorder`] (a multiple of every
+/// processor's `f64` lane count, so lifted steps tile a block).
 const BLOCK: usize = 256;
 
+/// Where the inputs `w` of the outputs `y = C x + D w` come from.
+enum Inputs<'a> {
+    /// One base given as acceleration `a`: `w = [a, v_b, u_b]`, the base
+    /// velocity and displacement integrating the piecewise-linear `a` exactly.
+    Acceleration(&'a [f64]),
+    /// `w = d`, the drive itself.
+    Drive,
+}
+
 /// The outputs `y = C x + D w` of a run, computed for blocks of samples at
-/// once (state-major buffers, so the products vectorize across samples).
-struct Recorder {
+/// once from state-major blocks (so the products vectorize across samples)
+/// and written once into series of the run's length.
+struct Recorder<'p> {
+    problem: &'p Problem<'p>,
     /// `C` (rows × m) and `D` (rows × pw), row-major.
     oc: Vec<f64>,
     od: Vec<f64>,
     m: usize,
     pw: usize,
-    /// States and inputs of the current block: `xb[c·BLOCK + t]`, `wb[e·BLOCK + t]`.
-    xb: Vec<f64>,
-    wb: Vec<f64>,
-    filled: usize,
+    /// Base velocity and displacement at the last recorded sample
+    /// ([`Inputs::Acceleration`]).
+    base_v: f64,
+    base_u: f64,
+    /// Base velocity and displacement over the current block.
+    vb: Vec<f64>,
+    ub: Vec<f64>,
+    /// One output row over the current block.
+    row: Vec<f64>,
+    /// The first sample of the next block.
     start: usize,
     y: Vec<Vec<f64>>,
 }
 
-impl Recorder {
-    fn new(out_c: &DMatrix<f64>, out_d: &DMatrix<f64>, len: usize) -> Self {
+impl<'p> Recorder<'p> {
+    fn new(problem: &'p Problem<'p>, out_c: &DMatrix<f64>, out_d: &DMatrix<f64>) -> Self {
         let (rows, m, pw) = (out_c.nrows(), out_c.ncols(), out_d.ncols());
         Recorder {
+            problem,
             oc: (0..rows * m).map(|t| out_c[(t / m, t % m)]).collect(),
             od: (0..rows * pw).map(|t| out_d[(t / pw, t % pw)]).collect(),
             m,
             pw,
-            xb: vec![0.0; m * BLOCK],
-            wb: vec![0.0; pw * BLOCK],
-            filled: 0,
+            base_v: 0.0,
+            base_u: 0.0,
+            vb: vec![0.0; BLOCK],
+            ub: vec![0.0; BLOCK],
+            row: vec![0.0; BLOCK],
             start: 0,
-            y: vec![vec![0.0; len]; rows],
+            y: (0..rows).map(|_| Vec::with_capacity(problem.len)).collect(),
         }
     }
 
-    fn push(&mut self, x: &[f64], w: &[f64]) {
-        let t = self.filled;
-        for (c, v) in x.iter().enumerate() {
-            self.xb[c * BLOCK + t] = *v;
+    /// Records the next `n ≤ BLOCK` samples, their states state-major in
+    /// `xb`: entry `c` of sample `t` at `xb[c·stride + t]`.
+    fn record(&mut self, xb: &[f64], stride: usize, n: usize) {
+        let Recorder {
+            problem,
+            oc,
+            od,
+            m,
+            pw,
+            base_v,
+            base_u,
+            vb,
+            ub,
+            row,
+            start,
+            y,
+        } = self;
+        let range = *start..*start + n;
+        if let Inputs::Acceleration(a) = problem.inputs {
+            // The piecewise-linear acceleration integrated exactly, sample by sample.
+            let dt = problem.dt;
+            let (mut v, mut u) = (*base_v, *base_u);
+            for (t, k) in range.clone().enumerate() {
+                if k > 0 {
+                    let (a0, a1) = (a[k - 1], a[k]);
+                    u += dt * v + dt * dt * (2.0 * a0 + a1) / 6.0;
+                    v += dt * (a0 + a1) / 2.0;
+                }
+                vb[t] = v;
+                ub[t] = u;
+            }
+            (*base_v, *base_u) = (v, u);
         }
-        for (e, v) in w.iter().enumerate() {
-            self.wb[e * BLOCK + t] = *v;
-        }
-        self.filled += 1;
-        if self.filled == BLOCK {
-            self.flush();
-        }
-    }
-
-    fn flush(&mut self) {
-        let n = self.filled;
-        for (row, series) in self.y.iter_mut().enumerate() {
-            let out = &mut series[self.start..self.start + n];
-            out.fill(0.0);
-            let coef = self.oc[row * self.m..(row + 1) * self.m]
+        // Column `e` of `w` over the block; `None` for a held base (zero).
+        let input = |e: usize| -> Option<&[f64]> {
+            match problem.inputs {
+                Inputs::Acceleration(a) => Some(match e {
+                    0 => &a[range.clone()],
+                    1 => &vb[..n],
+                    _ => &ub[..n],
+                }),
+                Inputs::Drive => problem.drive[e].map(|s| &s[range.clone()]),
+            }
+        };
+        let (m, pw) = (*m, *pw);
+        let out = &mut row[..n];
+        for (r, series) in y.iter_mut().enumerate() {
+            let terms = oc[r * m..(r + 1) * m]
                 .iter()
-                .zip(self.xb.chunks_exact(BLOCK))
+                .enumerate()
+                .map(|(c, &coef)| (coef, Some(&xb[c * stride..c * stride + n])))
                 .chain(
-                    self.od[row * self.pw..(row + 1) * self.pw]
+                    od[r * pw..(r + 1) * pw]
                         .iter()
-                        .zip(self.wb.chunks_exact(BLOCK)),
+                        .enumerate()
+                        .map(|(e, &coef)| (coef, input(e))),
                 );
-            for (&a, col) in coef {
-                if a != 0.0 {
-                    for (o, v) in out.iter_mut().zip(&col[..n]) {
-                        *o += a * v;
+            let mut first = true;
+            for (coef, col) in terms {
+                let Some(col) = col else { continue };
+                if coef == 0.0 {
+                    continue;
+                }
+                if first {
+                    for (o, v) in out.iter_mut().zip(col) {
+                        *o = coef * v;
+                    }
+                    first = false;
+                } else {
+                    for (o, v) in out.iter_mut().zip(col) {
+                        *o += coef * v;
                     }
                 }
             }
+            if first {
+                out.fill(0.0);
+            }
+            series.extend_from_slice(out);
         }
-        self.start += n;
-        self.filled = 0;
+        *start += n;
     }
 
-    fn finish(mut self) -> Vec<Vec<f64>> {
-        if self.filled > 0 {
-            self.flush();
-        }
+    fn finish(self) -> Vec<Vec<f64>> {
         self.y
     }
 }
 
+/// States gathered one sample at a time into a state-major block for a
+/// [`Recorder`].
+struct StateBlock<'r, 'p> {
+    rec: &'r mut Recorder<'p>,
+    /// `xb[c·BLOCK + t]`.
+    xb: Vec<f64>,
+    filled: usize,
+}
+
+impl<'r, 'p> StateBlock<'r, 'p> {
+    fn new(rec: &'r mut Recorder<'p>) -> Self {
+        let m = rec.m;
+        StateBlock {
+            rec,
+            xb: vec![0.0; m * BLOCK],
+            filled: 0,
+        }
+    }
+
+    fn push(&mut self, x: &[f64]) {
+        let t = self.filled;
+        for (c, v) in x.iter().enumerate() {
+            self.xb[c * BLOCK + t] = *v;
+        }
+        self.filled += 1;
+        if self.filled == BLOCK {
+            self.rec.record(&self.xb, BLOCK, BLOCK);
+            self.filled = 0;
+        }
+    }
+
+    /// Records the samples of a partly filled block.
+    fn finish(self) {
+        if self.filled > 0 {
+            self.rec.record(&self.xb, BLOCK, self.filled);
+        }
+    }
+}
+
 /// A discretizable problem: `x' = A x + B d(t)`, outputs `y = C x + D w`.
-struct Problem {
+struct Problem<'a> {
     dt: f64,
     len: usize,
     /// State matrix (2n × 2n).
     a: DMatrix<f64>,
     /// Drive matrix (2n × p).
     b: DMatrix<f64>,
-    /// Drive samples, `p` per sample, flat.
-    drive: Vec<f64>,
-    p: usize,
-    /// Output-input samples, `pw` per sample, flat.
-    w: Vec<f64>,
-    pw: usize,
+    /// The `p` drive series (borrowed from the motion), `None` for a held
+    /// base (zero).
+    drive: Vec<Option<&'a [f64]>>,
+    /// The output inputs `w` (`pw` columns of `D`).
+    inputs: Inputs<'a>,
     x0: DVector<f64>,
     /// Output rows: displacements, velocities, accelerations, base forces.
     out_c: DMatrix<f64>,
@@ -340,15 +438,20 @@ struct Problem {
     stiffness: DMatrix<f64>,
 }
 
-impl Problem {
-    fn new(sys: &System, motion: &BaseMotion, dt: f64, out_idx: &[usize]) -> Result<Problem> {
+impl<'a> Problem<'a> {
+    fn new(
+        sys: &System,
+        motion: &'a BaseMotion,
+        dt: f64,
+        out_idx: &[usize],
+    ) -> Result<Problem<'a>> {
         let n = sys.n_dofs();
         let nb = sys.n_inputs();
         let m = 2 * n;
         let a = state_matrix(sys);
         let mass = sys.mass_diagonal();
         let no = out_idx.len();
-        let (len, b, drive, p, w, pw, x0, s_u, s_v, r_col);
+        let (len, b, drive, inputs, pw, x0, s_u, s_v, r_col);
         match motion {
             BaseMotion::Acceleration { base, samples } => {
                 let bi = input_index(sys, base)?;
@@ -376,21 +479,10 @@ impl Problem {
                     bm[(n + i, 0)] = -r[i];
                 }
                 b = bm;
-                drive = samples.clone();
-                p = 1;
-                // Output inputs [a, v_b, u_b]: the base velocity and displacement
-                // integrate the piecewise-linear acceleration exactly.
-                let mut wv = Vec::with_capacity(3 * len);
-                let (mut v, mut u) = (0.0, 0.0);
-                for k in 0..len {
-                    if k > 0 {
-                        let (a0, a1) = (samples[k - 1], samples[k]);
-                        u += dt * v + dt * dt * (2.0 * a0 + a1) / 6.0;
-                        v += dt * (a0 + a1) / 2.0;
-                    }
-                    wv.extend_from_slice(&[samples[k], v, u]);
-                }
-                w = wv;
+                drive = vec![Some(samples.as_slice())];
+                // Output inputs [a, v_b, u_b], computed block by block by the
+                // recorder.
+                inputs = Inputs::Acceleration(samples.as_slice());
                 pw = 3;
                 x0 = DVector::zeros(m);
                 // Base-force coefficients on u_b and v_b: Kbb − Kbᵀ r, Cbb − Cbᵀ r.
@@ -443,22 +535,20 @@ impl Problem {
                     }
                 }
                 b = bm;
-                p = 2 * nb;
-                let mut dv = vec![0.0; p * len];
+                // Drive d = [u; u'], a held base's columns zero.
+                let mut dv: Vec<Option<&[f64]>> = vec![None; 2 * nb];
                 for (c, si) in which.iter().enumerate() {
                     if let Some(si) = si {
                         let s = &series[*si];
-                        for k in 0..len {
-                            dv[k * p + c] = s.displacement[k];
-                            dv[k * p + nb + c] = s.velocity[k];
-                        }
+                        dv[c] = Some(s.displacement.as_slice());
+                        dv[nb + c] = Some(s.velocity.as_slice());
                     }
                 }
-                w = dv.clone();
-                drive = dv;
-                pw = p;
                 let influence = static_influence(sys)?;
-                let u0 = DVector::from_column_slice(&drive[..nb]);
+                let u0 = DVector::from_fn(nb, |c, _| dv[c].map_or(0.0, |s| s[0]));
+                drive = dv;
+                inputs = Inputs::Drive;
+                pw = 2 * nb;
                 let q0 = influence * u0;
                 let mut x = DVector::zeros(m);
                 x.rows_mut(0, n).copy_from(&q0);
@@ -512,9 +602,7 @@ impl Problem {
             a,
             b,
             drive,
-            p,
-            w,
-            pw,
+            inputs,
             x0,
             out_c,
             out_d,
@@ -524,12 +612,23 @@ impl Problem {
         })
     }
 
-    fn d(&self, k: usize) -> &[f64] {
-        &self.drive[k * self.p..(k + 1) * self.p]
+    /// The number of drive columns `p`.
+    fn p(&self) -> usize {
+        self.drive.len()
     }
 
-    fn wk(&self, k: usize) -> &[f64] {
-        &self.w[k * self.pw..(k + 1) * self.pw]
+    /// The drive at sample `k` into `d` (`p` entries).
+    fn drive_into(&self, k: usize, d: &mut [f64]) {
+        for (v, s) in d.iter_mut().zip(&self.drive) {
+            *v = s.map_or(0.0, |s| s[k]);
+        }
+    }
+
+    /// The drive at sample `k`.
+    fn drive_at(&self, k: usize) -> DVector<f64> {
+        let mut d = DVector::zeros(self.p());
+        self.drive_into(k, d.as_mut_slice());
+        d
     }
 
     /// `Φ`, `Γ0`, `Γ1` of `x_{k+1} = Φ x_k + Γ0 d_k + Γ1 d_{k+1}` for a
@@ -539,7 +638,7 @@ impl Problem {
     /// `Γ1 = G2`.
     fn discretize(&self) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let m = self.a.nrows();
-        let p = self.p;
+        let p = self.p();
         let h = self.dt;
         let mut f = DMatrix::zeros(m + 2 * p, m + 2 * p);
         f.view_mut((0, 0), (m, m)).copy_from(&(&self.a * h));
@@ -554,36 +653,44 @@ impl Problem {
         (phi, &g1 - &g2, g2)
     }
 
-    fn run_exact(&self, record: &mut impl FnMut(&[f64], &[f64])) {
+    fn run_exact(&self, rec: &mut Recorder<'_>) {
         let (phi, g0, g1) = self.discretize();
-        pulp::Arch::new().dispatch(ExactRun {
+        if phi.nrows() > MAX_LIFTED_STATES {
+            self.run_exact_scalar(&phi, &g0, &g1, rec);
+            return;
+        }
+        pulp::Arch::new().dispatch(LiftedRun {
             problem: self,
             phi: &phi,
             g0: &g0,
             g1: &g1,
-            record,
+            rec,
         });
     }
 
-    /// The recursion `x_{k+1} = Φ x_k + Γ0 d_k + Γ1 d_{k+1}` one state entry
-    /// at a time (the reference for [`ExactRun`], and large models).
+    /// The recursion `x_{k+1} = Φ x_k + Γ0 d_k + Γ1 d_{k+1}` one step at a
+    /// time (the reference for [`LiftedRun`], and large models).
     fn run_exact_scalar(
         &self,
         phi: &DMatrix<f64>,
         g0: &DMatrix<f64>,
         g1: &DMatrix<f64>,
-        record: &mut impl FnMut(&[f64], &[f64]),
+        rec: &mut Recorder<'_>,
     ) {
         let m = phi.nrows();
-        let p = self.p;
+        let p = self.p();
         // Column-major (nalgebra's layout): x_new = Σ_j Φ[:, j] x_j is a
         // sequence of contiguous vector updates.
         let (phi_c, g0_c, g1_c) = (phi.as_slice(), g0.as_slice(), g1.as_slice());
         let mut x: Vec<f64> = self.x0.iter().copied().collect();
         let mut xn = vec![0.0; m];
-        record(&x, self.wk(0));
+        let (mut d0, mut d1) = (vec![0.0; p], vec![0.0; p]);
+        let mut block = StateBlock::new(rec);
+        block.push(&x);
+        self.drive_into(0, &mut d1);
         for k in 1..self.len {
-            let (d0, d1) = (self.d(k - 1), self.d(k));
+            std::mem::swap(&mut d0, &mut d1);
+            self.drive_into(k, &mut d1);
             xn.fill(0.0);
             for (col, &xj) in phi_c.chunks_exact(m).zip(&x) {
                 for (v, a) in xn.iter_mut().zip(col) {
@@ -598,17 +705,19 @@ impl Problem {
                 }
             }
             std::mem::swap(&mut x, &mut xn);
-            record(&x, self.wk(k));
+            block.push(&x);
         }
+        block.finish();
     }
 
-    fn run_rk4(&self, record: &mut impl FnMut(&[f64], &[f64])) {
+    fn run_rk4(&self, rec: &mut Recorder<'_>) {
         let h = self.dt;
         let mut x = self.x0.clone();
-        record(x.as_slice(), self.wk(0));
+        let mut block = StateBlock::new(rec);
+        block.push(x.as_slice());
         for k in 1..self.len {
-            let d0 = DVector::from_column_slice(self.d(k - 1));
-            let d1 = DVector::from_column_slice(self.d(k));
+            let d0 = self.drive_at(k - 1);
+            let d1 = self.drive_at(k);
             let dm = (&d0 + &d1) * 0.5;
             let f = |x: &DVector<f64>, d: &DVector<f64>| &self.a * x + &self.b * d;
             let k1 = f(&x, &d0);
@@ -616,18 +725,19 @@ impl Problem {
             let k3 = f(&(&x + &k2 * (h / 2.0)), &dm);
             let k4 = f(&(&x + &k3 * h), &d1);
             x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
-            record(x.as_slice(), self.wk(k));
+            block.push(x.as_slice());
         }
+        block.finish();
     }
 
-    fn run_newmark(&self, record: &mut impl FnMut(&[f64], &[f64])) {
+    fn run_newmark(&self, rec: &mut Recorder<'_>) {
         let (beta, gamma) = (0.25, 0.5);
         let h = self.dt;
         let n = self.mass.len();
         let mm = DMatrix::from_diagonal(&self.mass);
         // Generalized force f = M · (B's acceleration rows) · d.
-        let bf = DMatrix::from_fn(n, self.p, |i, c| self.mass[i] * self.b[(n + i, c)]);
-        let force = |k: usize| &bf * DVector::from_column_slice(self.d(k));
+        let bf = DMatrix::from_fn(n, self.p(), |i, c| self.mass[i] * self.b[(n + i, c)]);
+        let force = |k: usize| &bf * self.drive_at(k);
         let keff =
             &self.stiffness + &self.damping * (gamma / (beta * h)) + &mm * (1.0 / (beta * h * h));
         let lu = keff.lu();
@@ -638,7 +748,8 @@ impl Problem {
         let mut x = DVector::zeros(2 * n);
         x.rows_mut(0, n).copy_from(&q);
         x.rows_mut(n, n).copy_from(&v);
-        record(x.as_slice(), self.wk(0));
+        let mut block = StateBlock::new(rec);
+        block.push(x.as_slice());
         for k in 1..self.len {
             let rhs = force(k)
                 + &mm
@@ -660,95 +771,173 @@ impl Problem {
             acc = an;
             x.rows_mut(0, n).copy_from(&q);
             x.rows_mut(n, n).copy_from(&v);
-            record(x.as_slice(), self.wk(k));
+            block.push(x.as_slice());
         }
+        block.finish();
     }
 }
-/// The widest state (in vectors of the processor's `f64` lanes) kept in
-/// registers by [`ExactRun`].
-const MAX_STATE_VECTORS: usize = 8;
 
-/// The exact recursion with the state in vector registers: each step is
-/// `Σ_j Φ[:, j] x_j` over the columns (two interleaved sums, to halve the
-/// chain of dependent multiply-adds) plus the drive columns, compiled for
-/// the instruction set chosen at run time. A state wider than
-/// [`MAX_STATE_VECTORS`] vectors runs the scalar recursion.
-struct ExactRun<'a, F> {
-    problem: &'a Problem,
-    phi: &'a DMatrix<f64>,
-    g0: &'a DMatrix<f64>,
-    g1: &'a DMatrix<f64>,
-    record: &'a mut F,
+/// The widest state run by [`LiftedRun`]; wider ones run the scalar
+/// recursion (the lifted coefficient table grows as the square of the state).
+const MAX_LIFTED_STATES: usize = 64;
+
+/// States per group in [`LiftedRun`]: each broadcast entry of the state or
+/// drive feeds this many accumulators.
+const GROUP: usize = 4;
+
+/// The coefficients of `L` lifted steps of `x_{k+1} = Φ x_k + Γ0 d_k + Γ1 d_{k+1}`:
+///
+/// `x_{k+i} = Φ^i x_k + Σ_{q=0..L} W_i[q] d_{k+q}`, `i = 1..L`,
+///
+/// with `W_i[q] = Φ W_{i−1}[q] + [q = i−1] Γ0 + [q = i] Γ1` (`W_0 = 0`, so
+/// `W_i[q] = 0` for `q > i`), built by the same products as the recursion.
+///
+/// Laid out for vectors across `i` (lane `i − 1`): for each group of
+/// [`GROUP`] state entries `c`, for each term `e` (state entry `j < m`, then
+/// drive column `l` and offset `q` at `m + l (L+1) + q`), the [`GROUP`]
+/// vectors of the group's rows. Rows past `m` (padding the last group) are
+/// zero.
+fn lifted_table(
+    phi: &DMatrix<f64>,
+    g0: &DMatrix<f64>,
+    g1: &DMatrix<f64>,
+    lanes: usize,
+) -> Vec<f64> {
+    let (m, p) = (phi.nrows(), g0.ncols());
+    let terms = m + p * (lanes + 1);
+    let mut table = vec![0.0; m.next_multiple_of(GROUP) * terms * lanes];
+    let at = |c: usize, e: usize, lane: usize| {
+        ((c / GROUP * terms + e) * GROUP + c % GROUP) * lanes + lane
+    };
+    let mut power = DMatrix::<f64>::identity(m, m);
+    let mut forced = vec![DMatrix::<f64>::zeros(m, p); lanes + 1];
+    for i in 1..=lanes {
+        power = phi * &power;
+        for w in forced.iter_mut().take(i) {
+            *w = phi * &*w;
+        }
+        forced[i - 1] += g0;
+        forced[i] += g1;
+        for c in 0..m {
+            for j in 0..m {
+                table[at(c, j, i - 1)] = power[(c, j)];
+            }
+            for l in 0..p {
+                for (q, w) in forced.iter().enumerate() {
+                    table[at(c, m + l * (lanes + 1) + q, i - 1)] = w[(c, l)];
+                }
+            }
+        }
+    }
+    table
 }
 
-impl<F: FnMut(&[f64], &[f64])> pulp::WithSimd for ExactRun<'_, F> {
+/// The exact recursion lifted to `L` steps at once, `L` the processor's
+/// `f64` lanes (compiled for the instruction set chosen at run time).
+///
+/// The states `x_{k+1} … x_{k+L}` are computed independently from `x_k` and
+/// the drive ([`lifted_table`]), each state entry as one vector across the
+/// `L` samples, written straight into a state-major block for the
+/// [`Recorder`]. Only `x_k → x_{k+L}` is a chain of dependent operations
+/// (one matrix–vector product per `L` samples, the drive terms off the
+/// chain), so the run is bound by throughput rather than by the latency of
+/// one product per sample.
+struct LiftedRun<'r, 'p> {
+    problem: &'r Problem<'r>,
+    phi: &'r DMatrix<f64>,
+    g0: &'r DMatrix<f64>,
+    g1: &'r DMatrix<f64>,
+    rec: &'r mut Recorder<'p>,
+}
+
+impl pulp::WithSimd for LiftedRun<'_, '_> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) {
-        let ExactRun {
+        let LiftedRun {
             problem,
             phi,
             g0,
             g1,
-            record,
+            rec,
         } = self;
-        let (m, p, lanes) = (phi.nrows(), problem.p, S::F64_LANES);
-        let nv = m.div_ceil(lanes);
-        if nv > MAX_STATE_VECTORS {
-            problem.run_exact_scalar(phi, g0, g1, record);
-            return;
-        }
-        let padded = nv * lanes;
-        // Columns padded to whole vectors (zeros below row m).
-        let columns = |a: &DMatrix<f64>| -> Vec<f64> {
-            let mut out = vec![0.0; padded * a.ncols()];
-            for (j, col) in a.column_iter().enumerate() {
-                for (i, v) in col.iter().enumerate() {
-                    out[j * padded + i] = *v;
-                }
-            }
-            out
-        };
-        let (phi_p, g0_p, g1_p) = (columns(phi), columns(g0), columns(g1));
-        let (phi_v, _) = S::as_simd_f64s(&phi_p);
-        let (g0_v, _) = S::as_simd_f64s(&g0_p);
-        let (g1_v, _) = S::as_simd_f64s(&g1_p);
-        let mut x = vec![0.0; padded];
+        let (m, p, lanes) = (phi.nrows(), problem.p(), S::F64_LANES);
+        let groups = m.div_ceil(GROUP);
+        let terms = m + p * (lanes + 1);
+        let table = lifted_table(phi, g0, g1, lanes);
+        let (tv, _) = S::as_simd_f64s(&table);
+        // The present drive columns (a held base's are zero and skipped).
+        let present: Vec<(usize, &[f64])> = problem
+            .drive
+            .iter()
+            .enumerate()
+            .filter_map(|(l, s)| s.map(|s| (l, s)))
+            .collect();
+        // Drive samples d_k … d_{k+L} of one lifted step, zero past the end.
+        let mut dq = vec![0.0; p * (lanes + 1)];
+        // The state x_k at the start of a lifted step, padded to whole groups.
+        let mut x = vec![0.0; groups * GROUP];
         x[..m].copy_from_slice(problem.x0.as_slice());
-        record(&x[..m], problem.wk(0));
+        rec.record(&x, 1, 1);
+        let mut xb = vec![0.0; groups * GROUP * BLOCK];
         let zero = simd.splat_f64s(0.0);
-        for k in 1..problem.len {
-            let (d0, d1) = (problem.d(k - 1), problem.d(k));
-            let mut even = [zero; MAX_STATE_VECTORS];
-            let mut odd = [zero; MAX_STATE_VECTORS];
-            let mut j = 0;
-            while j + 1 < m {
-                let (xa, xb) = (simd.splat_f64s(x[j]), simd.splat_f64s(x[j + 1]));
-                for v in 0..nv {
-                    even[v] = simd.mul_add_f64s(phi_v[j * nv + v], xa, even[v]);
-                    odd[v] = simd.mul_add_f64s(phi_v[(j + 1) * nv + v], xb, odd[v]);
+        let len = problem.len;
+        let mut start = 1;
+        while start < len {
+            let n = BLOCK.min(len - start);
+            for t in (0..n).step_by(lanes) {
+                let k = start + t - 1;
+                for &(l, s) in &present {
+                    let d = &mut dq[l * (lanes + 1)..(l + 1) * (lanes + 1)];
+                    for (q, v) in d.iter_mut().enumerate() {
+                        *v = s.get(k + q).copied().unwrap_or(0.0);
+                    }
                 }
-                j += 2;
-            }
-            if j < m {
-                let xa = simd.splat_f64s(x[j]);
-                for v in 0..nv {
-                    even[v] = simd.mul_add_f64s(phi_v[j * nv + v], xa, even[v]);
+                for g in 0..groups {
+                    let coef = &tv[g * terms * GROUP..(g + 1) * terms * GROUP];
+                    // The drive terms (independent of x_k) in one sum, the
+                    // state terms in two more (even and odd j).
+                    let mut forced = [zero; GROUP];
+                    for &(l, _) in &present {
+                        for q in 0..=lanes {
+                            let e = m + l * (lanes + 1) + q;
+                            let u = simd.splat_f64s(dq[l * (lanes + 1) + q]);
+                            for (r, acc) in forced.iter_mut().enumerate() {
+                                *acc = simd.mul_add_f64s(coef[e * GROUP + r], u, *acc);
+                            }
+                        }
+                    }
+                    let mut even = [zero; GROUP];
+                    let mut odd = [zero; GROUP];
+                    let mut j = 0;
+                    while j + 1 < m {
+                        let (xa, xb) = (simd.splat_f64s(x[j]), simd.splat_f64s(x[j + 1]));
+                        for r in 0..GROUP {
+                            even[r] = simd.mul_add_f64s(coef[j * GROUP + r], xa, even[r]);
+                            odd[r] = simd.mul_add_f64s(coef[(j + 1) * GROUP + r], xb, odd[r]);
+                        }
+                        j += 2;
+                    }
+                    if j < m {
+                        let xa = simd.splat_f64s(x[j]);
+                        for r in 0..GROUP {
+                            even[r] = simd.mul_add_f64s(coef[j * GROUP + r], xa, even[r]);
+                        }
+                    }
+                    for r in 0..GROUP {
+                        let c = g * GROUP + r;
+                        let v = simd.add_f64s(simd.add_f64s(even[r], odd[r]), forced[r]);
+                        let (row, _) = S::as_mut_simd_f64s(&mut xb[c * BLOCK..(c + 1) * BLOCK]);
+                        row[t / lanes] = v;
+                    }
+                }
+                for (c, v) in x.iter_mut().enumerate() {
+                    *v = xb[c * BLOCK + t + lanes - 1];
                 }
             }
-            for l in 0..p {
-                let (u0, u1) = (simd.splat_f64s(d0[l]), simd.splat_f64s(d1[l]));
-                for v in 0..nv {
-                    even[v] = simd.mul_add_f64s(g0_v[l * nv + v], u0, even[v]);
-                    odd[v] = simd.mul_add_f64s(g1_v[l * nv + v], u1, odd[v]);
-                }
-            }
-            let (xv, _) = S::as_mut_simd_f64s(&mut x);
-            for v in 0..nv {
-                xv[v] = simd.add_f64s(even[v], odd[v]);
-            }
-            record(&x[..m], problem.wk(k));
+            rec.record(&xb, BLOCK, n);
+            start += n;
         }
     }
 }
@@ -789,73 +978,187 @@ mod tests {
         m.assemble().unwrap()
     }
 
-    /// Runs `problem` exactly with the vector recursion on `simd`, recording
-    /// every state.
-    fn vector_states<S: pulp::Simd>(simd: S, problem: &Problem) -> Vec<f64> {
+    /// The 4-DoF seated-occupant model of the fixtures (one base, `seat`).
+    fn boileau() -> System {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../fixtures/models/boileau_rakheja_1998.json"
+        );
+        let json = std::fs::read_to_string(path).unwrap();
+        Model::from_json(&json).unwrap().assemble().unwrap()
+    }
+
+    /// A recorder whose outputs are the state entries themselves.
+    fn state_recorder<'p>(problem: &'p Problem<'p>) -> Recorder<'p> {
+        let m = problem.x0.len();
+        Recorder::new(problem, &DMatrix::identity(m, m), &DMatrix::zeros(m, 0))
+    }
+
+    /// Every state of the lifted recursion on `simd`, one series per entry.
+    fn lifted_states<S: pulp::Simd>(simd: S, problem: &Problem) -> Vec<Vec<f64>> {
         let (phi, g0, g1) = problem.discretize();
-        let mut states = Vec::new();
-        let mut record = |x: &[f64], _: &[f64]| states.extend_from_slice(x);
-        let run = ExactRun {
+        let mut rec = state_recorder(problem);
+        let run = LiftedRun {
             problem,
             phi: &phi,
             g0: &g0,
             g1: &g1,
-            record: &mut record,
+            rec: &mut rec,
         };
         pulp::WithSimd::with_simd(run, simd);
-        states
+        rec.finish()
     }
 
-    /// The vector recursion on every instruction set this processor has
-    /// equals the one-entry-at-a-time recursion, for state sizes that fill
-    /// vectors partly (6, 10) and for two drive columns.
+    /// Every state of the one-step recursion, one series per entry.
+    fn scalar_states(problem: &Problem) -> Vec<Vec<f64>> {
+        let (phi, g0, g1) = problem.discretize();
+        let mut rec = state_recorder(problem);
+        problem.run_exact_scalar(&phi, &g0, &g1, &mut rec);
+        rec.finish()
+    }
+
+    /// `Σ_j ‖Φ^j‖_∞` over the steps until the powers have decayed: the most
+    /// a unit error committed at one step can add up to over all later steps.
+    fn error_gain(phi: &DMatrix<f64>) -> f64 {
+        let norm = |a: &DMatrix<f64>| {
+            a.row_iter()
+                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        let (mut power, mut sum) = (DMatrix::identity(phi.nrows(), phi.ncols()), 0.0);
+        for _ in 0..1_000_000 {
+            let p = norm(&power);
+            sum += p;
+            if p < 1e-9 {
+                break;
+            }
+            power = phi * power;
+        }
+        sum
+    }
+
+    /// Displacement series of two bases (and their velocities), `len` samples.
+    fn road(len: usize, phase: f64) -> BaseSeries {
+        let d: Vec<f64> = (0..len)
+            .map(|k| 0.01 * (0.013 * k as f64 + phase).sin())
+            .collect();
+        let v: Vec<f64> = (0..len)
+            .map(|k| 0.01 * 0.013e3 * (0.013 * k as f64 + phase).cos())
+            .collect();
+        BaseSeries {
+            base: String::new(),
+            displacement: d,
+            velocity: v,
+        }
+    }
+
+    fn named(mut s: BaseSeries, base: &str) -> BaseSeries {
+        s.base = base.to_string();
+        s
+    }
+
+    /// The lifted recursion on every instruction set this processor has
+    /// equals the one-step recursion to rounding, on state sizes that fill
+    /// vectors partly (6, 8 with AVX-512 lanes 8) or exceed one vector (10),
+    /// two drive columns or one held base, an acceleration drive, and lengths
+    /// that end inside a lifted step and a block.
     #[test]
-    fn vector_recursion_equals_scalar_recursion() {
-        for n in [3, 5] {
-            let sys = two_base_chain(n);
-            let len = 3000;
-            let series = |phase: f64| {
-                let d: Vec<f64> = (0..len)
-                    .map(|k| 0.01 * (0.013 * k as f64 + phase).sin())
-                    .collect();
-                let v: Vec<f64> = (0..len)
-                    .map(|k| 0.01 * 0.013e3 * (0.013 * k as f64 + phase).cos())
-                    .collect();
-                (d, v)
-            };
-            let ((d0, v0), (d1, v1)) = (series(0.0), series(1.3));
-            let motion = BaseMotion::Displacement(vec![
-                BaseSeries::new("front", d0, v0),
-                BaseSeries::new("rear", d1, v1),
-            ]);
-            let problem = Problem::new(&sys, &motion, 1e-3, &[n - 1]).unwrap();
-            let (phi, g0, g1) = problem.discretize();
-            let mut want = Vec::new();
-            problem.run_exact_scalar(&phi, &g0, &g1, &mut |x: &[f64], _: &[f64]| {
-                want.extend_from_slice(x)
-            });
-            let scale = want.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
-            assert!(scale > 1e-4, "a response to compare: {scale}");
-            let mut paths = vec![("scalar", vector_states(pulp::Scalar::new(), &problem))];
+    fn lifted_recursion_equals_scalar_recursion() {
+        let len = 3001;
+        let seat: Vec<f64> = (0..len)
+            .map(|k| (0.021 * k as f64).sin() + 0.3 * (0.17 * k as f64).cos())
+            .collect();
+        let cases: Vec<(&str, System, BaseMotion)> = vec![
+            (
+                "chain 3, two bases",
+                two_base_chain(3),
+                BaseMotion::Displacement(vec![
+                    named(road(len, 0.0), "front"),
+                    named(road(len, 1.3), "rear"),
+                ]),
+            ),
+            (
+                "chain 5, two bases",
+                two_base_chain(5),
+                BaseMotion::Displacement(vec![
+                    named(road(len, 0.0), "front"),
+                    named(road(len, 1.3), "rear"),
+                ]),
+            ),
+            (
+                "chain 4, rear held",
+                two_base_chain(4),
+                BaseMotion::Displacement(vec![named(road(len, 0.4), "front")]),
+            ),
+            (
+                "boileau, seat acceleration",
+                boileau(),
+                BaseMotion::Acceleration {
+                    base: "seat".into(),
+                    samples: seat.clone(),
+                },
+            ),
+            (
+                "boileau, 2 samples",
+                boileau(),
+                BaseMotion::Acceleration {
+                    base: "seat".into(),
+                    samples: seat[..2].to_vec(),
+                },
+            ),
+            (
+                "boileau, 1 sample",
+                boileau(),
+                BaseMotion::Acceleration {
+                    base: "seat".into(),
+                    samples: seat[..1].to_vec(),
+                },
+            ),
+        ];
+        for (name, sys, motion) in &cases {
+            let problem = Problem::new(sys, motion, 1e-3, &[]).unwrap();
+            let want = scalar_states(&problem);
+            let scale = want.iter().flatten().fold(0.0, |m: f64, v| m.max(v.abs()));
+            let (phi, _, _) = problem.discretize();
+            let gain = error_gain(&phi);
+            let mut paths = vec![("scalar", 1, lifted_states(pulp::Scalar::new(), &problem))];
             #[cfg(target_arch = "x86_64")]
             {
                 if let Some(v3) = pulp::x86::V3::try_new() {
-                    paths.push(("avx2", vector_states(v3, &problem)));
+                    paths.push(("avx2", 4, lifted_states(v3, &problem)));
                 }
                 if let Some(v4) = pulp::x86::V4::try_new() {
-                    paths.push(("avx-512", vector_states(v4, &problem)));
+                    paths.push(("avx-512", 8, lifted_states(v4, &problem)));
                 }
             }
-            for (path, got) in paths {
-                assert_eq!(got.len(), want.len(), "{path}");
-                let err = got
-                    .iter()
-                    .zip(&want)
-                    .fold(0.0, |m: f64, (a, b)| m.max((a - b).abs()));
-                // Rounding only (fused multiply-adds, another summation order).
+            for (path, lanes, got) in paths {
+                assert_eq!(got.len(), want.len(), "{name}, {path}");
+                let mut err: f64 = 0.0;
+                for (g, w) in got.iter().zip(&want) {
+                    assert_eq!(g.len(), w.len(), "{name}, {path}");
+                    for (a, b) in g.iter().zip(w) {
+                        err = err.max((a - b).abs());
+                    }
+                }
+                // Rounding only. Each step of either recursion (one lifted
+                // step here) commits at most `terms · ε` relative to the
+                // state scale, `terms` the products summed per entry, and
+                // the lifted coefficients themselves differ from the
+                // one-step products by as much per lifted lane; an error
+                // committed at one step reaches later states through the
+                // powers of Φ, so the sum over steps is bounded by
+                // `Σ_j ‖Φ^j‖_∞` (which carries the conditioning of the
+                // modes). Twice for the two recursions, and a factor 4 for
+                // the coarse norm bounds on the products.
+                let (m, p) = (phi.nrows(), problem.p());
+                let terms = (m + p * (lanes + 1)) as f64;
+                let tol = 8.0 * f64::EPSILON * terms * gain * scale.max(f64::MIN_POSITIVE);
+                println!(
+                    "{name}, {path}: err {err:e}, scale {scale:e}, gain {gain:.1}, tol {tol:e}"
+                );
                 assert!(
-                    err <= 1e-12 * scale,
-                    "n = {n}, {path}: {err:e} of {scale:e}"
+                    err <= tol,
+                    "{name}, {path}: {err:e} > {tol:e} (scale {scale:e})"
                 );
             }
         }
