@@ -248,10 +248,12 @@ enum Inputs<'a> {
 }
 
 /// The outputs `y = C x + D w` of a run, computed for blocks of samples at
-/// once from state-major blocks (so the products vectorize across samples)
-/// and written once into series of the run's length.
+/// once from state-major blocks (so the products vectorize across samples,
+/// compiled for the instruction set chosen at run time) and written once
+/// into series of the run's length.
 struct Recorder<'p> {
     problem: &'p Problem<'p>,
+    arch: pulp::Arch,
     /// `C` (rows × m) and `D` (rows × pw), row-major.
     oc: Vec<f64>,
     od: Vec<f64>,
@@ -264,8 +266,6 @@ struct Recorder<'p> {
     /// Base velocity and displacement over the current block.
     vb: Vec<f64>,
     ub: Vec<f64>,
-    /// One output row over the current block.
-    row: Vec<f64>,
     /// The first sample of the next block.
     start: usize,
     y: Vec<Vec<f64>>,
@@ -276,6 +276,7 @@ impl<'p> Recorder<'p> {
         let (rows, m, pw) = (out_c.nrows(), out_c.ncols(), out_d.ncols());
         Recorder {
             problem,
+            arch: pulp::Arch::new(),
             oc: (0..rows * m).map(|t| out_c[(t / m, t % m)]).collect(),
             od: (0..rows * pw).map(|t| out_d[(t / pw, t % pw)]).collect(),
             m,
@@ -284,7 +285,6 @@ impl<'p> Recorder<'p> {
             base_u: 0.0,
             vb: vec![0.0; BLOCK],
             ub: vec![0.0; BLOCK],
-            row: vec![0.0; BLOCK],
             start: 0,
             y: (0..rows).map(|_| Vec::with_capacity(problem.len)).collect(),
         }
@@ -293,6 +293,17 @@ impl<'p> Recorder<'p> {
     /// Records the next `n ≤ BLOCK` samples, their states state-major in
     /// `xb`: entry `c` of sample `t` at `xb[c·stride + t]`.
     fn record(&mut self, xb: &[f64], stride: usize, n: usize) {
+        let arch = self.arch;
+        arch.dispatch(RecordBlock {
+            rec: self,
+            xb,
+            stride,
+            n,
+        });
+    }
+
+    #[inline(always)]
+    fn record_block(&mut self, xb: &[f64], stride: usize, n: usize) {
         let Recorder {
             problem,
             oc,
@@ -303,23 +314,37 @@ impl<'p> Recorder<'p> {
             base_u,
             vb,
             ub,
-            row,
             start,
             y,
+            ..
         } = self;
         let range = *start..*start + n;
         if let Inputs::Acceleration(a) = problem.inputs {
             // The piecewise-linear acceleration integrated exactly, sample by sample.
+            // The increments first (independent across samples, so they
+            // vectorize), then the running sums.
             let dt = problem.dt;
+            let (vb, ub) = (&mut vb[..n], &mut ub[..n]);
+            let from = range.start.max(1);
+            let skip = from - range.start;
+            for ((dv, du), w) in vb[skip..]
+                .iter_mut()
+                .zip(&mut ub[skip..])
+                .zip(a[from - 1..range.end].windows(2))
+            {
+                let (a0, a1) = (w[0], w[1]);
+                *dv = dt * (a0 + a1) / 2.0;
+                *du = dt * dt * (2.0 * a0 + a1) / 6.0;
+            }
             let (mut v, mut u) = (*base_v, *base_u);
-            for (t, k) in range.clone().enumerate() {
-                if k > 0 {
-                    let (a0, a1) = (a[k - 1], a[k]);
-                    u += dt * v + dt * dt * (2.0 * a0 + a1) / 6.0;
-                    v += dt * (a0 + a1) / 2.0;
-                }
-                vb[t] = v;
-                ub[t] = u;
+            for (dv, du) in vb[skip..].iter_mut().zip(&mut ub[skip..]) {
+                u += dt * v + *du;
+                v += *dv;
+                (*dv, *du) = (v, u);
+            }
+            // Sample 0: the base at rest at 0.
+            if skip > 0 {
+                (vb[0], ub[0]) = (0.0, 0.0);
             }
             (*base_v, *base_u) = (v, u);
         }
@@ -335,9 +360,9 @@ impl<'p> Recorder<'p> {
             }
         };
         let (m, pw) = (*m, *pw);
-        let out = &mut row[..n];
         for (r, series) in y.iter_mut().enumerate() {
-            let terms = oc[r * m..(r + 1) * m]
+            // The nonzero terms of the row.
+            let mut terms = oc[r * m..(r + 1) * m]
                 .iter()
                 .enumerate()
                 .map(|(c, &coef)| (coef, Some(&xb[c * stride..c * stride + n])))
@@ -346,34 +371,42 @@ impl<'p> Recorder<'p> {
                         .iter()
                         .enumerate()
                         .map(|(e, &coef)| (coef, input(e))),
-                );
-            let mut first = true;
+                )
+                .filter_map(|(coef, col)| col.filter(|_| coef != 0.0).map(|col| (coef, col)));
+            let at = series.len();
+            match terms.next() {
+                Some((coef, col)) => series.extend(col.iter().map(|v| coef * v)),
+                None => series.resize(at + n, 0.0),
+            }
+            let out = &mut series[at..];
             for (coef, col) in terms {
-                let Some(col) = col else { continue };
-                if coef == 0.0 {
-                    continue;
-                }
-                if first {
-                    for (o, v) in out.iter_mut().zip(col) {
-                        *o = coef * v;
-                    }
-                    first = false;
-                } else {
-                    for (o, v) in out.iter_mut().zip(col) {
-                        *o += coef * v;
-                    }
+                for (o, v) in out.iter_mut().zip(col) {
+                    *o += coef * v;
                 }
             }
-            if first {
-                out.fill(0.0);
-            }
-            series.extend_from_slice(out);
         }
         *start += n;
     }
 
     fn finish(self) -> Vec<Vec<f64>> {
         self.y
+    }
+}
+
+/// [`Recorder::record`] compiled for the instruction set chosen at run time.
+struct RecordBlock<'r, 'p, 'x> {
+    rec: &'r mut Recorder<'p>,
+    xb: &'x [f64],
+    stride: usize,
+    n: usize,
+}
+
+impl pulp::WithSimd for RecordBlock<'_, '_, '_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        self.rec.record_block(self.xb, self.stride, self.n);
     }
 }
 
@@ -781,33 +814,33 @@ impl<'a> Problem<'a> {
 /// recursion (the lifted coefficient table grows as the square of the state).
 const MAX_LIFTED_STATES: usize = 64;
 
-/// States per group in [`LiftedRun`]: each broadcast entry of the state or
-/// drive feeds this many accumulators.
-const GROUP: usize = 4;
-
 /// The coefficients of `L` lifted steps of `x_{k+1} = Φ x_k + Γ0 d_k + Γ1 d_{k+1}`:
 ///
 /// `x_{k+i} = Φ^i x_k + Σ_{q=0..L} W_i[q] d_{k+q}`, `i = 1..L`,
 ///
 /// with `W_i[q] = Φ W_{i−1}[q] + [q = i−1] Γ0 + [q = i] Γ1` (`W_0 = 0`, so
 /// `W_i[q] = 0` for `q > i`), built by the same products as the recursion.
+/// Only the drive columns `columns` enter (the others are zero).
 ///
 /// Laid out for vectors across `i` (lane `i − 1`): for each group of
-/// [`GROUP`] state entries `c`, for each term `e` (state entry `j < m`, then
-/// drive column `l` and offset `q` at `m + l (L+1) + q`), the [`GROUP`]
-/// vectors of the group's rows. Rows past `m` (padding the last group) are
-/// zero.
+/// `group` state entries `c`, for each term `e` (state entry `j < m`, then
+/// drive column `columns[l]` at offset `q` as `m + l (L+1) + q`), the
+/// `group` vectors of the group's rows. Rows past `m` (padding the last
+/// group) are zero.
 fn lifted_table(
     phi: &DMatrix<f64>,
     g0: &DMatrix<f64>,
     g1: &DMatrix<f64>,
     lanes: usize,
+    group: usize,
+    columns: &[usize],
 ) -> Vec<f64> {
-    let (m, p) = (phi.nrows(), g0.ncols());
-    let terms = m + p * (lanes + 1);
-    let mut table = vec![0.0; m.next_multiple_of(GROUP) * terms * lanes];
+    let m = phi.nrows();
+    let p = g0.ncols();
+    let terms = m + columns.len() * (lanes + 1);
+    let mut table = vec![0.0; m.next_multiple_of(group) * terms * lanes];
     let at = |c: usize, e: usize, lane: usize| {
-        ((c / GROUP * terms + e) * GROUP + c % GROUP) * lanes + lane
+        ((c / group * terms + e) * group + c % group) * lanes + lane
     };
     let mut power = DMatrix::<f64>::identity(m, m);
     let mut forced = vec![DMatrix::<f64>::zeros(m, p); lanes + 1];
@@ -822,9 +855,9 @@ fn lifted_table(
             for j in 0..m {
                 table[at(c, j, i - 1)] = power[(c, j)];
             }
-            for l in 0..p {
+            for (l, &col) in columns.iter().enumerate() {
                 for (q, w) in forced.iter().enumerate() {
-                    table[at(c, m + l * (lanes + 1) + q, i - 1)] = w[(c, l)];
+                    table[at(c, m + l * (lanes + 1) + q, i - 1)] = w[(c, col)];
                 }
             }
         }
@@ -855,6 +888,21 @@ impl pulp::WithSimd for LiftedRun<'_, '_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) {
+        // Groups of 8 state entries where there are 32 vector registers
+        // (AVX-512: 3 × 8 accumulators), of 4 otherwise.
+        if S::F64_LANES >= 8 {
+            self.run::<S, 8>(simd);
+        } else {
+            self.run::<S, 4>(simd);
+        }
+    }
+}
+
+impl LiftedRun<'_, '_> {
+    /// The lifted run with the state entries in groups of `G`: each
+    /// broadcast entry of the state or drive feeds `G` accumulators.
+    #[inline(always)]
+    fn run<S: pulp::Simd, const G: usize>(self, simd: S) {
         let LiftedRun {
             problem,
             phi,
@@ -862,25 +910,24 @@ impl pulp::WithSimd for LiftedRun<'_, '_> {
             g1,
             rec,
         } = self;
-        let (m, p, lanes) = (phi.nrows(), problem.p(), S::F64_LANES);
-        let groups = m.div_ceil(GROUP);
-        let terms = m + p * (lanes + 1);
-        let table = lifted_table(phi, g0, g1, lanes);
-        let (tv, _) = S::as_simd_f64s(&table);
-        // The present drive columns (a held base's are zero and skipped).
-        let present: Vec<(usize, &[f64])> = problem
+        let (m, lanes) = (phi.nrows(), S::F64_LANES);
+        // The present drive columns (a held base's are zero and left out).
+        let (columns, series): (Vec<usize>, Vec<&[f64]>) = problem
             .drive
             .iter()
             .enumerate()
             .filter_map(|(l, s)| s.map(|s| (l, s)))
-            .collect();
-        // Drive samples d_k … d_{k+L} of one lifted step, zero past the end.
-        let mut dq = vec![0.0; p * (lanes + 1)];
-        // The state x_k at the start of a lifted step, padded to whole groups.
-        let mut x = vec![0.0; groups * GROUP];
-        x[..m].copy_from_slice(problem.x0.as_slice());
+            .unzip();
+        let terms = m + series.len() * (lanes + 1);
+        let table = lifted_table(phi, g0, g1, lanes, G, &columns);
+        let (tv, _) = S::as_simd_f64s(&table);
+        // Drive samples d_k … d_{k+L} of one lifted step (each present
+        // column in turn), zero past the end.
+        let mut dq = vec![0.0; series.len() * (lanes + 1)];
+        // The state x_k at the start of a lifted step.
+        let mut x = problem.x0.as_slice().to_vec();
         rec.record(&x, 1, 1);
-        let mut xb = vec![0.0; groups * GROUP * BLOCK];
+        let mut xb = vec![0.0; m * BLOCK];
         let zero = simd.splat_f64s(0.0);
         let len = problem.len;
         let mut start = 1;
@@ -888,45 +935,46 @@ impl pulp::WithSimd for LiftedRun<'_, '_> {
             let n = BLOCK.min(len - start);
             for t in (0..n).step_by(lanes) {
                 let k = start + t - 1;
-                for &(l, s) in &present {
-                    let d = &mut dq[l * (lanes + 1)..(l + 1) * (lanes + 1)];
-                    for (q, v) in d.iter_mut().enumerate() {
-                        *v = s.get(k + q).copied().unwrap_or(0.0);
-                    }
-                }
-                for g in 0..groups {
-                    let coef = &tv[g * terms * GROUP..(g + 1) * terms * GROUP];
-                    // The drive terms (independent of x_k) in one sum, the
-                    // state terms in two more (even and odd j).
-                    let mut forced = [zero; GROUP];
-                    for &(l, _) in &present {
-                        for q in 0..=lanes {
-                            let e = m + l * (lanes + 1) + q;
-                            let u = simd.splat_f64s(dq[l * (lanes + 1) + q]);
-                            for (r, acc) in forced.iter_mut().enumerate() {
-                                *acc = simd.mul_add_f64s(coef[e * GROUP + r], u, *acc);
+                for (d, s) in dq.chunks_exact_mut(lanes + 1).zip(&series) {
+                    match s.get(k..k + lanes + 1) {
+                        Some(v) => d.copy_from_slice(v),
+                        None => {
+                            for (q, v) in d.iter_mut().enumerate() {
+                                *v = s.get(k + q).copied().unwrap_or(0.0);
                             }
                         }
                     }
-                    let mut even = [zero; GROUP];
-                    let mut odd = [zero; GROUP];
-                    let mut j = 0;
-                    while j + 1 < m {
-                        let (xa, xb) = (simd.splat_f64s(x[j]), simd.splat_f64s(x[j + 1]));
-                        for r in 0..GROUP {
-                            even[r] = simd.mul_add_f64s(coef[j * GROUP + r], xa, even[r]);
-                            odd[r] = simd.mul_add_f64s(coef[(j + 1) * GROUP + r], xb, odd[r]);
-                        }
-                        j += 2;
-                    }
-                    if j < m {
-                        let xa = simd.splat_f64s(x[j]);
-                        for r in 0..GROUP {
-                            even[r] = simd.mul_add_f64s(coef[j * GROUP + r], xa, even[r]);
+                }
+                for (g, coef) in tv.chunks_exact(terms * G).enumerate() {
+                    let (free, drive) = coef.split_at(m * G);
+                    // The drive terms (independent of x_k) in one sum, the
+                    // state terms in two more (even and odd j).
+                    let mut forced = [zero; G];
+                    for (cs, &u) in drive.chunks_exact(G).zip(&dq) {
+                        let u = simd.splat_f64s(u);
+                        for r in 0..G {
+                            forced[r] = simd.mul_add_f64s(cs[r], u, forced[r]);
                         }
                     }
-                    for r in 0..GROUP {
-                        let c = g * GROUP + r;
+                    let mut even = [zero; G];
+                    let mut odd = [zero; G];
+                    let mut pairs = free.chunks_exact(2 * G);
+                    for (cs, xs) in (&mut pairs).zip(x.chunks_exact(2)) {
+                        let (xa, xb) = (simd.splat_f64s(xs[0]), simd.splat_f64s(xs[1]));
+                        for r in 0..G {
+                            even[r] = simd.mul_add_f64s(cs[r], xa, even[r]);
+                            odd[r] = simd.mul_add_f64s(cs[G + r], xb, odd[r]);
+                        }
+                    }
+                    let last = pairs.remainder();
+                    if !last.is_empty() {
+                        let xa = simd.splat_f64s(x[m - 1]);
+                        for r in 0..G {
+                            even[r] = simd.mul_add_f64s(last[r], xa, even[r]);
+                        }
+                    }
+                    for r in 0..G.min(m - g * G) {
+                        let c = g * G + r;
                         let v = simd.add_f64s(simd.add_f64s(even[r], odd[r]), forced[r]);
                         let (row, _) = S::as_mut_simd_f64s(&mut xb[c * BLOCK..(c + 1) * BLOCK]);
                         row[t / lanes] = v;
