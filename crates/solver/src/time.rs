@@ -266,6 +266,9 @@ struct Recorder<'p> {
     /// Base velocity and displacement over the current block.
     vb: Vec<f64>,
     ub: Vec<f64>,
+    /// Whether the recorded states carry the base velocity and displacement
+    /// ([`Inputs::Acceleration`]) as entries `m` and `m + 1`.
+    base_in_states: bool,
     /// The first sample of the next block.
     start: usize,
     y: Vec<Vec<f64>>,
@@ -285,6 +288,7 @@ impl<'p> Recorder<'p> {
             base_u: 0.0,
             vb: vec![0.0; BLOCK],
             ub: vec![0.0; BLOCK],
+            base_in_states: false,
             start: 0,
             y: (0..rows).map(|_| Vec::with_capacity(problem.len)).collect(),
         }
@@ -314,12 +318,16 @@ impl<'p> Recorder<'p> {
             base_u,
             vb,
             ub,
+            base_in_states,
             start,
             y,
             ..
         } = self;
         let range = *start..*start + n;
-        if let Inputs::Acceleration(a) = problem.inputs {
+        if let (Inputs::Acceleration(_), true) = (&problem.inputs, *base_in_states) {
+            vb[..n].copy_from_slice(&xb[*m * stride..*m * stride + n]);
+            ub[..n].copy_from_slice(&xb[(*m + 1) * stride..(*m + 1) * stride + n]);
+        } else if let Inputs::Acceleration(a) = problem.inputs {
             // The piecewise-linear acceleration integrated exactly, sample by sample.
             // The increments first (independent across samples, so they
             // vectorize), then the running sums.
@@ -901,6 +909,12 @@ impl pulp::WithSimd for LiftedRun<'_, '_> {
 impl LiftedRun<'_, '_> {
     /// The lifted run with the state entries in groups of `G`: each
     /// broadcast entry of the state or drive feeds `G` accumulators.
+    ///
+    /// For a base given as acceleration, the base velocity and displacement
+    /// (exact integrals of the piecewise-linear acceleration, the discrete
+    /// double integrator `v_{k+1} = v_k + h (a_k + a_{k+1}) / 2`,
+    /// `u_{k+1} = u_k + h v_k + h² (2 a_k + a_{k+1}) / 6`) are lifted
+    /// alongside as two more state entries, handed to the recorder.
     #[inline(always)]
     fn run<S: pulp::Simd, const G: usize>(self, simd: S) {
         let LiftedRun {
@@ -921,14 +935,28 @@ impl LiftedRun<'_, '_> {
         let terms = m + series.len() * (lanes + 1);
         let table = lifted_table(phi, g0, g1, lanes, G, &columns);
         let (tv, _) = S::as_simd_f64s(&table);
+        let base_table = match problem.inputs {
+            Inputs::Acceleration(_) => {
+                let h = problem.dt;
+                let phi_b = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, h, 1.0]);
+                let g0_b = DMatrix::from_column_slice(2, 1, &[h / 2.0, h * h / 3.0]);
+                let g1_b = DMatrix::from_column_slice(2, 1, &[h / 2.0, h * h / 6.0]);
+                lifted_table(&phi_b, &g0_b, &g1_b, lanes, 2, &[0])
+            }
+            Inputs::Drive => Vec::new(),
+        };
+        let (base_tv, _) = S::as_simd_f64s(&base_table);
+        let rows = if base_tv.is_empty() { m } else { m + 2 };
+        rec.base_in_states = rows > m;
         // Drive samples d_k … d_{k+L} of one lifted step (each present
         // column in turn), zero past the end.
         let mut dq = vec![0.0; series.len() * (lanes + 1)];
-        // The state x_k at the start of a lifted step.
-        let mut x = problem.x0.as_slice().to_vec();
+        // The state x_k at the start of a lifted step (then the base at
+        // rest at 0).
+        let mut x = vec![0.0; rows];
+        x[..m].copy_from_slice(problem.x0.as_slice());
         rec.record(&x, 1, 1);
-        let mut xb = vec![0.0; m * BLOCK];
-        let zero = simd.splat_f64s(0.0);
+        let mut xb = vec![0.0; rows * BLOCK];
         let len = problem.len;
         let mut start = 1;
         while start < len {
@@ -945,40 +973,20 @@ impl LiftedRun<'_, '_> {
                         }
                     }
                 }
+                let mut store = |c: usize, v: S::f64s| {
+                    let (row, _) = S::as_mut_simd_f64s(&mut xb[c * BLOCK..(c + 1) * BLOCK]);
+                    row[t / lanes] = v;
+                };
                 for (g, coef) in tv.chunks_exact(terms * G).enumerate() {
-                    let (free, drive) = coef.split_at(m * G);
-                    // The drive terms (independent of x_k) in one sum, the
-                    // state terms in two more (even and odd j).
-                    let mut forced = [zero; G];
-                    for (cs, &u) in drive.chunks_exact(G).zip(&dq) {
-                        let u = simd.splat_f64s(u);
-                        for r in 0..G {
-                            forced[r] = simd.mul_add_f64s(cs[r], u, forced[r]);
-                        }
+                    let v = lift_group::<S, G>(simd, coef, &x[..m], &dq);
+                    for (r, v) in v.into_iter().take(m - g * G).enumerate() {
+                        store(g * G + r, v);
                     }
-                    let mut even = [zero; G];
-                    let mut odd = [zero; G];
-                    let mut pairs = free.chunks_exact(2 * G);
-                    for (cs, xs) in (&mut pairs).zip(x.chunks_exact(2)) {
-                        let (xa, xb) = (simd.splat_f64s(xs[0]), simd.splat_f64s(xs[1]));
-                        for r in 0..G {
-                            even[r] = simd.mul_add_f64s(cs[r], xa, even[r]);
-                            odd[r] = simd.mul_add_f64s(cs[G + r], xb, odd[r]);
-                        }
-                    }
-                    let last = pairs.remainder();
-                    if !last.is_empty() {
-                        let xa = simd.splat_f64s(x[m - 1]);
-                        for r in 0..G {
-                            even[r] = simd.mul_add_f64s(last[r], xa, even[r]);
-                        }
-                    }
-                    for r in 0..G.min(m - g * G) {
-                        let c = g * G + r;
-                        let v = simd.add_f64s(simd.add_f64s(even[r], odd[r]), forced[r]);
-                        let (row, _) = S::as_mut_simd_f64s(&mut xb[c * BLOCK..(c + 1) * BLOCK]);
-                        row[t / lanes] = v;
-                    }
+                }
+                if rows > m {
+                    let v = lift_group::<S, 2>(simd, base_tv, &x[m..], &dq[..lanes + 1]);
+                    store(m, v[0]);
+                    store(m + 1, v[1]);
                 }
                 for (c, v) in x.iter_mut().enumerate() {
                     *v = xb[c * BLOCK + t + lanes - 1];
@@ -988,6 +996,51 @@ impl LiftedRun<'_, '_> {
             start += n;
         }
     }
+}
+
+/// One group of `G` state entries of a lifted step: `coef` the group's
+/// part of a [`lifted_table`], `x` the state `x_k`, `dq` the drive samples.
+/// The drive terms (independent of `x_k`) are summed apart from the state
+/// terms (two sums, even and odd entries), so that the chain through `x_k`
+/// is half the state long.
+#[inline(always)]
+fn lift_group<S: pulp::Simd, const G: usize>(
+    simd: S,
+    coef: &[S::f64s],
+    x: &[f64],
+    dq: &[f64],
+) -> [S::f64s; G] {
+    let zero = simd.splat_f64s(0.0);
+    let (free, drive) = coef.split_at(x.len() * G);
+    let mut forced = [zero; G];
+    for (cs, &u) in drive.chunks_exact(G).zip(dq) {
+        let u = simd.splat_f64s(u);
+        for r in 0..G {
+            forced[r] = simd.mul_add_f64s(cs[r], u, forced[r]);
+        }
+    }
+    let mut even = [zero; G];
+    let mut odd = [zero; G];
+    let mut pairs = free.chunks_exact(2 * G);
+    for (cs, xs) in (&mut pairs).zip(x.chunks_exact(2)) {
+        let (xa, xb) = (simd.splat_f64s(xs[0]), simd.splat_f64s(xs[1]));
+        for r in 0..G {
+            even[r] = simd.mul_add_f64s(cs[r], xa, even[r]);
+            odd[r] = simd.mul_add_f64s(cs[G + r], xb, odd[r]);
+        }
+    }
+    let last = pairs.remainder();
+    if let (false, Some(&xl)) = (last.is_empty(), x.last()) {
+        let xa = simd.splat_f64s(xl);
+        for r in 0..G {
+            even[r] = simd.mul_add_f64s(last[r], xa, even[r]);
+        }
+    }
+    let mut out = [zero; G];
+    for r in 0..G {
+        out[r] = simd.add_f64s(simd.add_f64s(even[r], odd[r]), forced[r]);
+    }
+    out
 }
 
 #[cfg(test)]
@@ -1103,6 +1156,94 @@ mod tests {
     fn named(mut s: BaseSeries, base: &str) -> BaseSeries {
         s.base = base.to_string();
         s
+    }
+
+    /// Runs the lifted recursion on every instruction set this processor has
+    /// with the recorder `make` gives, returning the path names and outputs.
+    fn lifted_outputs<'p>(
+        problem: &'p Problem<'p>,
+        make: impl Fn() -> Recorder<'p>,
+    ) -> Vec<(&'static str, Vec<Vec<f64>>)> {
+        fn run<S: pulp::Simd>(simd: S, problem: &Problem, rec: &mut Recorder<'_>) {
+            let (phi, g0, g1) = problem.discretize();
+            let run = LiftedRun {
+                problem,
+                phi: &phi,
+                g0: &g0,
+                g1: &g1,
+                rec,
+            };
+            pulp::WithSimd::with_simd(run, simd);
+        }
+        let mut out = Vec::new();
+        let mut rec = make();
+        run(pulp::Scalar::new(), problem, &mut rec);
+        out.push(("scalar", rec.finish()));
+        #[cfg(target_arch = "x86_64")]
+        {
+            if let Some(v3) = pulp::x86::V3::try_new() {
+                let mut rec = make();
+                run(v3, problem, &mut rec);
+                out.push(("avx2", rec.finish()));
+            }
+            if let Some(v4) = pulp::x86::V4::try_new() {
+                let mut rec = make();
+                run(v4, problem, &mut rec);
+                out.push(("avx-512", rec.finish()));
+            }
+        }
+        out
+    }
+
+    /// The base velocity and displacement the lifted run carries for a base
+    /// given as acceleration equal the running sums of the exact increments
+    /// of a piecewise-linear acceleration, `v += h (a0 + a1) / 2`,
+    /// `u += h v + h² (2 a0 + a1) / 6`, written out here.
+    #[test]
+    fn lifted_base_motion_equals_running_sums() {
+        let sys = boileau();
+        let (h, len) = (1e-3, 5003);
+        let samples: Vec<f64> = (0..len)
+            .map(|k| (0.021 * k as f64).sin() + 0.3 * (0.17 * k as f64).cos() + 0.05)
+            .collect();
+        let (mut v, mut u) = (vec![0.0; len], vec![0.0; len]);
+        // Bounds on the rounding of either way of summing: each partial sum
+        // of k terms is off by at most k ε times the sum of the magnitudes.
+        let (mut mag_v, mut mag_u) = (0.0, 0.0);
+        for k in 1..len {
+            let (a0, a1) = (samples[k - 1], samples[k]);
+            let (dv, du) = (h * (a0 + a1) / 2.0, h * h * (2.0 * a0 + a1) / 6.0);
+            u[k] = u[k - 1] + h * v[k - 1] + du;
+            v[k] = v[k - 1] + dv;
+            mag_v += dv.abs();
+            mag_u += du.abs() + h * v[k - 1].abs();
+        }
+        let motion = BaseMotion::Acceleration {
+            base: "seat".into(),
+            samples,
+        };
+        let problem = Problem::new(&sys, &motion, h, &[]).unwrap();
+        let m = problem.x0.len();
+        let make = || Recorder::new(&problem, &DMatrix::zeros(3, m), &DMatrix::identity(3, 3));
+        let tol = |mag: f64| 2.0 * len as f64 * f64::EPSILON * mag;
+        for (path, w) in lifted_outputs(&problem, make) {
+            for (name, got, want, mag) in [("v", &w[1], &v, mag_v), ("u", &w[2], &u, mag_u)] {
+                assert_eq!(got.len(), len, "{path} {name}");
+                let err = got
+                    .iter()
+                    .zip(want)
+                    .fold(0.0, |e: f64, (a, b)| e.max((a - b).abs()));
+                assert!(err <= tol(mag), "{path} {name}: {err:e} > {:e}", tol(mag));
+            }
+            assert_eq!(w[0], motion_samples(&motion), "{path} a");
+        }
+    }
+
+    fn motion_samples(motion: &BaseMotion) -> Vec<f64> {
+        match motion {
+            BaseMotion::Acceleration { samples, .. } => samples.clone(),
+            BaseMotion::Displacement(_) => Vec::new(),
+        }
     }
 
     /// The lifted recursion on every instruction set this processor has
