@@ -234,6 +234,19 @@ pub fn simulate_with(
     })
 }
 
+/// [`check_series`] for long series: a pass in chunks without an early exit
+/// (so it vectorizes), the per-sample check only to name a bad sample.
+fn check_finite(series: &str, samples: &[f64]) -> Result<()> {
+    let finite = samples
+        .chunks(BLOCK)
+        .all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()));
+    if finite {
+        Ok(())
+    } else {
+        check_series(series, samples)
+    }
+}
+
 /// Samples per block of states handed to a [`Recorder`] (a multiple of every
 /// processor's `f64` lane count, so lifted steps tile a block).
 const BLOCK: usize = 256;
@@ -496,7 +509,7 @@ impl<'a> Problem<'a> {
         match motion {
             BaseMotion::Acceleration { base, samples } => {
                 let bi = input_index(sys, base)?;
-                check_series(base, samples)?;
+                check_finite(base, samples)?;
                 if samples.is_empty() {
                     return Err(Error::SeriesLength {
                         series: base.clone(),
@@ -546,8 +559,8 @@ impl<'a> Problem<'a> {
                         });
                     }
                     which[bi] = Some(si);
-                    check_series(&format!("{} displacement", s.base), &s.displacement)?;
-                    check_series(&format!("{} velocity", s.base), &s.velocity)?;
+                    check_finite(&format!("{} displacement", s.base), &s.displacement)?;
+                    check_finite(&format!("{} velocity", s.base), &s.velocity)?;
                     let expected = len_opt.unwrap_or(s.displacement.len());
                     for (name, l) in [
                         ("displacement", s.displacement.len()),
