@@ -308,7 +308,9 @@ impl<'p> Recorder<'p> {
     }
 
     /// Records the next `n ≤ BLOCK` samples, their states state-major in
-    /// `xb`: entry `c` of sample `t` at `xb[c·stride + t]`.
+    /// `xb`: entry `c` of sample `t` at `xb[c·stride + t]` (with the base
+    /// velocity and displacement as entries `m`, `m + 1` when
+    /// `base_in_states`).
     fn record(&mut self, xb: &[f64], stride: usize, n: usize) {
         let arch = self.arch;
         arch.dispatch(RecordBlock {
@@ -319,6 +321,7 @@ impl<'p> Recorder<'p> {
         });
     }
 
+    /// The body of [`Recorder::record`], inlined into the dispatched code.
     #[inline(always)]
     fn record_block(&mut self, xb: &[f64], stride: usize, n: usize) {
         let Recorder {
@@ -341,9 +344,10 @@ impl<'p> Recorder<'p> {
             vb[..n].copy_from_slice(&xb[*m * stride..*m * stride + n]);
             ub[..n].copy_from_slice(&xb[(*m + 1) * stride..(*m + 1) * stride + n]);
         } else if let Inputs::Acceleration(a) = problem.inputs {
-            // The piecewise-linear acceleration integrated exactly, sample by sample.
-            // The increments first (independent across samples, so they
-            // vectorize), then the running sums.
+            // The piecewise-linear acceleration integrated exactly, sample
+            // by sample (states without the base entries): the increments
+            // first (independent across samples, so they vectorize), then
+            // the running sums.
             let dt = problem.dt;
             let (vb, ub) = (&mut vb[..n], &mut ub[..n]);
             let from = range.start.max(1);
