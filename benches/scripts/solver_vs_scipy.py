@@ -35,19 +35,26 @@ except ImportError:  # reported, not fatal
     control = None
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-# Repetitions of each FRF timing: best of 20, as in the Rust example, so that
-# neither side gets more chances at a quiet moment.
-FRF_REPS = 20
-# Repetitions of each 10^6-sample timing (best of 3, as in the Rust example).
+# Each timing is the shortest time per call over REPS batches, a batch being
+# as many calls as fill BATCH_S seconds (at least one), timed as a whole: the
+# protocol of timeit (autorange, then the best repeat), applied the same way
+# by the Rust example, so that both sides get the same number of chances.
+FRF_REPS = 5
 TIME_REPS = 3
+BATCH_S = 0.2
 
 
 def best(reps, f):
-    t_best, out = float("inf"), None
+    t0 = time.perf_counter()
+    out = f()
+    once = time.perf_counter() - t0
+    calls = max(1, int(np.ceil(BATCH_S / max(once, 1e-9))))
+    t_best = float("inf")
     for _ in range(reps):
         t0 = time.perf_counter()
-        out = f()
-        t_best = min(t_best, time.perf_counter() - t0)
+        for _ in range(calls):
+            out = f()
+        t_best = min(t_best, (time.perf_counter() - t0) / calls)
     return t_best, out
 
 

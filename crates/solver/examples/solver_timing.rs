@@ -34,18 +34,28 @@ fn freqs() -> Vec<f64> {
         .collect()
 }
 
-/// Best of `reps` wall-clock runs (s).
-fn best<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+/// Shortest wall-clock time per call (s) over `repeats` batches, each batch
+/// as many calls as fill [`BATCH_S`] (at least one) and timed as a whole —
+/// the protocol of Python's `timeit` (`autorange`, then the best repeat),
+/// which `benches/scripts/solver_vs_scipy.py` applies to the other side.
+fn best<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let t0 = Instant::now();
+    let mut out = f();
+    let once = t0.elapsed().as_secs_f64();
+    let calls = ((BATCH_S / once.max(1e-9)).ceil() as usize).max(1);
     let mut t_best = f64::INFINITY;
-    let mut out = None;
-    for _ in 0..reps {
+    for _ in 0..repeats {
         let t0 = Instant::now();
-        let r = f();
-        t_best = t_best.min(t0.elapsed().as_secs_f64());
-        out = Some(r);
+        for _ in 0..calls {
+            out = std::hint::black_box(f());
+        }
+        t_best = t_best.min(t0.elapsed().as_secs_f64() / calls as f64);
     }
-    (t_best, out.expect("reps > 0"))
+    (t_best, out)
 }
+
+/// Least duration of one timed batch (s).
+const BATCH_S: f64 = 0.2;
 
 fn matrix_json(m: &nalgebra::DMatrix<f64>) -> String {
     let rows: Vec<String> = (0..m.nrows())
@@ -84,11 +94,11 @@ fn main() {
         ("24dof", fixture("chain_24dof.json"), "b23.z"),
     ] {
         let sys = model.assemble().expect("model assembles");
-        let (t, _) = best(20, || {
+        let (t, _) = best(5, || {
             let frf = FrequencyResponse::new(&sys).expect("plan");
             frf.transmissibility("seat", output, &freqs).expect("frf")
         });
-        let (t_plan, frf) = best(20, || FrequencyResponse::new(&sys).expect("plan"));
+        let (t_plan, frf) = best(5, || FrequencyResponse::new(&sys).expect("plan"));
         let vals = frf.transmissibility("seat", output, &probe).expect("frf");
         let check: Vec<(f64, f64, f64)> = probe
             .iter()

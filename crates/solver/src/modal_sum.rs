@@ -658,8 +658,23 @@ impl BlockSums<'_> {
 #[inline(always)]
 fn rational_block<S: pulp::Simd>(simd: S, r: &Rational, op: &mut BlockSums<'_>) -> bool {
     let ceilings = r.magnitude_ceiling(op.w_max);
-    rational_block_with::<S, false>(simd, r, op, ceilings)
+    if rational_block_with::<S, false>(simd, r, op, ceilings)
         || rational_block_with::<S, true>(simd, r, op, ceilings)
+    {
+        return true;
+    }
+    // Some frequency not trusted: the values are kept for the overlay after
+    // the term-by-term sums overwrite the result.
+    let len = op.freqs.len();
+    for ((v, re), im) in op
+        .sums
+        .iter()
+        .zip(&mut op.tf_re[..len])
+        .zip(&mut op.tf_im[..len])
+    {
+        (*re, *im) = (v.re, v.im);
+    }
+    false
 }
 
 /// [`rational_block`] with the magnitude polynomials at each frequency
@@ -682,15 +697,12 @@ fn rational_block_with<S: pulp::Simd, const MAGNITUDES: bool>(
     let nh = full.len() * lanes;
     let mut every = one;
     {
-        let (re_h, _) = S::as_mut_simd_f64s(&mut op.tf_re[..nh]);
-        let (im_h, _) = S::as_mut_simd_f64s(&mut op.tf_im[..nh]);
         let (good_h, _) = S::as_mut_simd_f64s(&mut op.tf_good[..nh]);
         // Several vectors at a time (four with AVX-512's 32 registers, two
         // otherwise), so that their dependency chains overlap and two share
         // a division; the rest one at a time.
         let out = &mut GroupOut {
-            re: re_h,
-            im: im_h,
+            sums: &mut op.sums[..nh],
             good: good_h,
             every: &mut every,
         };
@@ -726,31 +738,22 @@ fn rational_block_with<S: pulp::Simd, const MAGNITUDES: bool>(
         let missing = simd.greater_than_or_equal_f64s(iota, simd.splat_f64s(n as f64));
         let g = simd.select_f64s(simd.or_m64s(ok, missing), one, zero);
         every = simd.min_f64s(every, g);
-        simd.partial_store_f64s(&mut op.tf_re[nh..len], hr);
-        simd.partial_store_f64s(&mut op.tf_im[nh..len], hi);
+        store_complex::<S>(&mut op.sums[nh..len], hr, hi);
         simd.partial_store_f64s(&mut op.tf_good[nh..len], g);
     }
     if simd.reduce_min_f64s(every) <= 0.5 {
         return false;
     }
     let len = op.freqs.len();
-    for ((v, &r), &i) in op
-        .sums
-        .iter_mut()
-        .zip(&op.tf_re[..len])
-        .zip(&op.tf_im[..len])
-    {
-        *v = C64::new(r, i);
-    }
     op.trust[..len].fill(Trust::Value);
     true
 }
 
-/// Where [`rational_block_with`] puts the values and verdicts of its whole
-/// vectors, and the least verdict so far (1 trusted, 0 not).
+/// Where [`rational_block_with`] puts the values (straight into the result)
+/// and verdicts of its whole vectors, and the least verdict so far (1
+/// trusted, 0 not).
 struct GroupOut<'a, S: pulp::Simd> {
-    re: &'a mut [S::f64s],
-    im: &'a mut [S::f64s],
+    sums: &'a mut [C64],
     good: &'a mut [S::f64s],
     every: &'a mut S::f64s,
 }
@@ -760,13 +763,26 @@ impl<S: pulp::Simd> GroupOut<'_, S> {
     #[inline(always)]
     fn put(&mut self, simd: S, k: usize, hr: &[S::f64s], hi: &[S::f64s], ok: &[S::m64s]) {
         let (one, zero) = (simd.splat_f64s(1.0), simd.splat_f64s(0.0));
+        let lanes = S::F64_LANES;
         for p in 0..hr.len() {
             let g = simd.select_f64s(ok[p], one, zero);
             *self.every = simd.min_f64s(*self.every, g);
-            self.re[k + p] = hr[p];
-            self.im[k + p] = hi[p];
+            let at = (k + p) * lanes;
+            store_complex::<S>(&mut self.sums[at..at + lanes], hr[p], hi[p]);
             self.good[k + p] = g;
         }
+    }
+}
+
+/// `out[l] = re[l] + i im[l]` for the first `out.len()` lanes.
+#[inline(always)]
+fn store_complex<S: pulp::Simd>(out: &mut [C64], re: S::f64s, im: S::f64s) {
+    let lanes = S::F64_LANES;
+    let (mut r, mut i) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
+    S::as_mut_simd_f64s(&mut r[..lanes]).0[0] = re;
+    S::as_mut_simd_f64s(&mut i[..lanes]).0[0] = im;
+    for ((o, &a), &b) in out.iter_mut().zip(&r).zip(&i) {
+        *o = C64::new(a, b);
     }
 }
 
