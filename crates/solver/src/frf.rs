@@ -51,8 +51,9 @@ pub enum FrfMethod {
 ///
 /// The first-order state matrix (mass-normalized, balanced) is diagonalized
 /// once, `A = V Λ V⁻¹`. For symmetric stiffness and damping (every assembled
-/// model) of up to 16 DoFs the eigenvalues come from the Francis QR iteration (no Schur vectors) and
-/// each eigenvector from the `n × n` quadratic eigenproblem, with `V⁻¹` in
+/// model) of up to 16 DoFs the eigenvalues come from the Francis QR
+/// iteration (no Schur vectors) and each eigenvector from the `n × n`
+/// quadratic eigenproblem, with `V⁻¹` in
 /// closed form from the left eigenvectors; otherwise (and when that route
 /// meets a repeated eigenvalue) from faer's general eigen solver and an LU
 /// inverse. Each response is then a sum of `2n` modal terms
