@@ -29,7 +29,10 @@ pub(crate) fn eigenvalues(a: &nalgebra::DMatrix<f64>) -> Option<Vec<C64>> {
         return None;
     }
     // Row-major working copy: `h[i * m + j]` is entry (i, j).
-    let mut h: Vec<f64> = (0..m * m).map(|t| a[(t / m, t % m)]).collect();
+    let mut h = Vec::with_capacity(m * m);
+    for row in a.row_iter() {
+        h.extend(row.iter());
+    }
     hessenberg(&mut h, m);
     hqr(&mut h, m)
 }
@@ -39,6 +42,7 @@ pub(crate) fn eigenvalues(a: &nalgebra::DMatrix<f64>) -> Option<Vec<C64>> {
 /// kept; entries below the subdiagonal are set to zero).
 fn hessenberg(h: &mut [f64], m: usize) {
     let mut v = vec![0.0; m];
+    let mut dots = vec![0.0; m];
     for k in 0..m.saturating_sub(2) {
         // The reflector that zeroes column k below row k + 1.
         let norm = (k + 1..m).map(|i| h[i * m + k].powi(2)).sum::<f64>().sqrt();
@@ -56,21 +60,29 @@ fn hessenberg(h: &mut [f64], m: usize) {
             continue;
         }
         let beta = 2.0 / v2;
-        // From the left (rows k + 1.., columns k..): H ← H − β v (vᵀ H).
-        for j in k..m {
-            let dot: f64 = (k + 1..m).map(|i| v[i] * h[i * m + j]).sum();
-            let f = beta * dot;
-            for i in k + 1..m {
-                h[i * m + j] -= f * v[i];
+        let vk = &v[k + 1..m];
+        // From the left (rows k + 1.., columns k..): H ← H − β v (vᵀ H), the
+        // products vᵀ H accumulated row by row (contiguous).
+        let dots = &mut dots[k..m];
+        dots.fill(0.0);
+        for (row, &vi) in h[(k + 1) * m..].chunks_exact(m).zip(vk) {
+            for (d, &x) in dots.iter_mut().zip(&row[k..]) {
+                *d += vi * x;
+            }
+        }
+        for (row, &vi) in h[(k + 1) * m..].chunks_exact_mut(m).zip(vk) {
+            let f = beta * vi;
+            for (x, &d) in row[k..].iter_mut().zip(dots.iter()) {
+                *x -= f * d;
             }
         }
         // From the right (every row, columns k + 1..): H ← H − β (H v) vᵀ.
-        for i in 0..m {
-            let row = &mut h[i * m..(i + 1) * m];
-            let dot: f64 = (k + 1..m).map(|j| row[j] * v[j]).sum();
+        for row in h.chunks_exact_mut(m) {
+            let tail = &mut row[k + 1..];
+            let dot: f64 = tail.iter().zip(vk).map(|(x, y)| x * y).sum();
             let f = beta * dot;
-            for j in k + 1..m {
-                row[j] -= f * v[j];
+            for (x, &y) in tail.iter_mut().zip(vk) {
+                *x -= f * y;
             }
         }
         h[(k + 1) * m + k] = alpha;
