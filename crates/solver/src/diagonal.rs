@@ -133,11 +133,7 @@ pub(crate) fn symmetric(state: &BalancedState) -> Option<Diagonal> {
             w[(k, j)] *= inv;
         }
     }
-    let mut residual = &v * &w;
-    for i in 0..m {
-        residual[(i, i)] -= C64::new(1.0, 0.0);
-    }
-    let inverse_residual = norm1(&residual);
+    let inverse_residual = inverse_residual(&v, &w);
     if !inverse_residual.is_finite() {
         return None;
     }
@@ -222,6 +218,62 @@ pub(crate) fn norm1(a: &DMatrix<C64>) -> f64 {
     a.column_iter()
         .map(|c| c.iter().map(|x| x.norm_sqr().sqrt()).sum::<f64>())
         .fold(0.0, f64::max)
+}
+
+/// Rows up to which [`eigen_residual`] sums columns itself.
+const SMALL_PRODUCT: usize = 16;
+
+/// `‖V W − I‖₁` for square `V`, `W` of one size, column by column (each
+/// column of `V W` a sum of contiguous columns of `V`; for these small
+/// matrices cheaper than a general product and no temporary matrix).
+fn inverse_residual(v: &DMatrix<C64>, w: &DMatrix<C64>) -> f64 {
+    let m = v.nrows();
+    let (vs, ws) = (v.as_slice(), w.as_slice());
+    let mut col = vec![C64::new(0.0, 0.0); m];
+    let mut norm = 0.0f64;
+    for (j, w_col) in ws.chunks_exact(m).enumerate() {
+        col.fill(C64::new(0.0, 0.0));
+        col[j] = C64::new(-1.0, 0.0);
+        for (v_col, &c) in vs.chunks_exact(m).zip(w_col) {
+            for (o, &x) in col.iter_mut().zip(v_col) {
+                *o += x * c;
+            }
+        }
+        norm = norm.max(col.iter().map(|x| x.norm_sqr().sqrt()).sum());
+    }
+    norm
+}
+
+/// `‖A V − V Λ‖₁` for a real `A`: up to [`SMALL_PRODUCT`] rows column by
+/// column (`A v_k` a sum of contiguous columns of `A`, no temporaries), larger
+/// ones by two real matrix products (`A Re V`, `A Im V`), which matrixmultiply
+/// does faster there (measured: the column loop cost 7 % more instructions
+/// planning the 24-DoF chain, and 3 % fewer planning the 4-DoF model).
+pub(crate) fn eigen_residual(a: &DMatrix<f64>, v: &DMatrix<C64>, lambdas: &[C64]) -> f64 {
+    let m = a.nrows();
+    if m > SMALL_PRODUCT {
+        let av_re = a * v.map(|z| z.re);
+        let av_im = a * v.map(|z| z.im);
+        let residual = DMatrix::from_fn(m, v.ncols(), |i, k| {
+            C64::new(av_re[(i, k)], av_im[(i, k)]) - v[(i, k)] * lambdas[k]
+        });
+        return norm1(&residual);
+    }
+    let a_s = a.as_slice();
+    let mut col = vec![C64::new(0.0, 0.0); m];
+    let mut norm = 0.0f64;
+    for (v_col, &lambda) in v.as_slice().chunks_exact(m).zip(lambdas) {
+        for (o, &x) in col.iter_mut().zip(v_col) {
+            *o = -(x * lambda);
+        }
+        for (a_col, &x) in a_s.chunks_exact(m).zip(v_col) {
+            for (o, &y) in col.iter_mut().zip(a_col) {
+                *o += x * y;
+            }
+        }
+        norm = norm.max(col.iter().map(|x| x.norm_sqr().sqrt()).sum());
+    }
+    norm
 }
 
 /// The 1-norm of a real matrix.

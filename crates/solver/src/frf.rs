@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use wbv_mdof::System;
 
 use crate::band::{BandSystem, BandWork, LANE_BATCH, LaneWork};
-use crate::diagonal::{Diagonal, diagonalize, norm1, norm1_real};
+use crate::diagonal::{Diagonal, diagonalize, eigen_residual, norm1, norm1_real};
 use crate::error::{Error, Result, check_freqs, input_index, output_index};
 use crate::modal_sum::{BLOCK, BlockScratch, ModalTerms, Trust};
 use crate::state::{
@@ -184,15 +184,11 @@ impl FrequencyResponse {
         };
         let condition = norm1(&v) * norm1(&w);
         // V Λ W − A = (V Λ − A V) W + A (V W − I): the eigenpair residual
-        // (two real products) and the inverse's residual bound the
+        // (one pass over the columns) and the inverse's residual bound the
         // reconstruction.
-        let av_re = &state.a * v.map(|z| z.re);
-        let av_im = &state.a * v.map(|z| z.im);
-        let residual = DMatrix::from_fn(v.nrows(), v.ncols(), |i, k| {
-            C64::new(av_re[(i, k)], av_im[(i, k)]) - v[(i, k)] * lambdas[k]
-        });
         let a_norm = norm1_real(&state.a);
-        let reconstruction = norm1(&residual) * norm1(&w) / a_norm + inverse_residual;
+        let reconstruction =
+            eigen_residual(&state.a, &v, &lambdas) * norm1(&w) / a_norm + inverse_residual;
         if !(condition <= CONDITION_LIMIT && reconstruction <= RECONSTRUCTION_LIMIT) {
             return Ok(FrequencyResponse {
                 condition,
