@@ -300,7 +300,10 @@ pub(crate) fn values<S: pulp::Simd, const P: usize, const MAGNITUDES: bool>(
     }
     if p < P {
         invs[p] = simd.div_f64s(one, d2s[p]);
-        normal[p] = simd.less_than_or_equal_f64s(d2s[p], big);
+        normal[p] = simd.and_m64s(
+            simd.less_than_or_equal_f64s(d2s[p], big),
+            simd.greater_than_or_equal_f64s(d2s[p], tiny),
+        );
     }
     let mut hr = [one; P];
     let mut hi = [one; P];
@@ -418,6 +421,24 @@ mod tests {
             let (n, d) = magnitudes(w_max);
             assert!(n_max <= n * (1.0 + 1e-11) && d_max <= d * (1.0 + 1e-11));
         }
+    }
+
+    /// Where `D(iω) = 0` (an undamped pole met exactly) the value is not
+    /// trusted, even where `N(iω) = 0` too (0/0 would pass the verdict's
+    /// products): with one vector and with two sharing a division.
+    #[test]
+    fn a_pole_on_the_axis_is_not_trusted() {
+        let s = pulp::Scalar::new();
+        let r = Rational::new(&[(&[0.0], &[4.0, 0.0, 1.0])]).expect("one term");
+        let ceilings = r.magnitude_ceiling(3.0);
+        let ([hr], _, [ok]) = values::<_, 1, true>(s, &r, [2.0], 1e-20, 0.0, ceilings);
+        assert!(!ok, "trusted {hr} at the pole");
+        let ([_, _], _, [ok_pole, _]) =
+            values::<_, 2, false>(s, &r, [2.0, 1.0], 1e-20, 0.0, ceilings);
+        assert!(!ok_pole);
+        // Away from the pole the zero numerator is trusted as 0.
+        let ([hr], [hi], [ok]) = values::<_, 1, true>(s, &r, [1.0], 1e-20, 0.0, ceilings);
+        assert!(ok && hr == 0.0 && hi == 0.0);
     }
 
     #[test]
