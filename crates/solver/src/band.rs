@@ -262,7 +262,7 @@ impl BandSystem {
             }
             let (head, tail) = a.split_at_mut((k + 1) * wf);
             let pivot_row = &head[k * wf + b..k * wf + b + span + 1];
-            let inv = pivot_row[0].inv();
+            let inv = reciprocal(pivot_row[0]);
             let xk = x[k];
             for r in 1..=below {
                 let row = &mut tail[(r - 1) * wf + b - r..(r - 1) * wf + b - r + span + 1];
@@ -283,7 +283,7 @@ impl BandSystem {
             for (u, xj) in row[1..].iter().zip(&x[k + 1..k + 1 + span]) {
                 s -= u * xj;
             }
-            x[k] = s / row[0];
+            x[k] = s * reciprocal(row[0]);
         }
         if x.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
             return None;
@@ -295,6 +295,14 @@ impl BandSystem {
         x.copy_from_slice(&a[..n]);
         Some(&x[..])
     }
+}
+
+/// `1/z` without overflow or underflow in `|z|²` (scaled by the larger
+/// part first); infinite or NaN for a zero or non-finite `z`.
+fn reciprocal(z: C64) -> C64 {
+    let s = z.re.abs().max(z.im.abs());
+    let (re, im) = (z.re / s, z.im / s);
+    C64::new(re, -im) * (1.0 / ((re * re + im * im) * s))
 }
 
 /// [`BandSystem::solve_lanes`] as a [`pulp::WithSimd`] operation, compiled
@@ -495,6 +503,531 @@ fn solve_vector<S: pulp::Simd>(
         );
     }
     good
+}
+
+/// Vectors of frequencies the readout elimination keeps in flight. One
+/// vector's elimination is a chain of dependent steps (each pivot waits on
+/// the division of the step before), so several chains side by side keep the
+/// arithmetic units busy.
+const INTERLEAVE: usize = 2;
+
+/// Frequencies one [`BandSystem::solve_readout`] call takes at most.
+pub(crate) const READOUT_BATCH: usize = 64;
+
+/// Widest half-bandwidth the readout elimination is compiled for; wider bands
+/// take the full lane solve ([`BandSystem::solve_lanes`]).
+pub(crate) const READOUT_MAX_B: usize = 3;
+
+/// One linear functional `Σᵢ (pᵢ + iω qᵢ) xᵢ` of the solution of
+/// `(K − ω² M + iω C) x = kb + iω cb`, set up for
+/// [`BandSystem::solve_readout`]: the band rows in the order of elimination
+/// (the band order or its reverse, whichever leaves the DoFs the functional
+/// reads nearest the end, so that back substitution stops early), laid out
+/// for the kernel's half-bandwidth.
+pub(crate) struct Readout {
+    /// The kernel's half-bandwidth: the band's, at least 1.
+    kb_width: usize,
+    /// First elimination index the functional reads; back substitution
+    /// stops there.
+    lo: usize,
+    /// Row `e` (elimination order), entries at columns `e − B ..= e + B` for
+    /// the kernel's `B` (zero outside the band).
+    k: Vec<f64>,
+    m: Vec<f64>,
+    c: Vec<f64>,
+    /// Right-hand side `fk + iω fc` by elimination index.
+    fk: Vec<f64>,
+    fc: Vec<f64>,
+    /// Weights `p + iω q` by elimination index.
+    p: Vec<f64>,
+    q: Vec<f64>,
+    /// Factor rows `lo..n` of the vectors in flight.
+    store: Vec<f64>,
+}
+
+impl BandSystem {
+    /// The readout of `Σᵢ (p[i] + iω q[i]) x[i]` for the right-hand side
+    /// `kb + iω cb` (all by original DoF), or `None` when the band is wider
+    /// than [`READOUT_MAX_B`].
+    pub(crate) fn readout(&self, kb: &[f64], cb: &[f64], p: &[f64], q: &[f64]) -> Option<Readout> {
+        let (n, b) = (self.n, self.b);
+        if b > READOUT_MAX_B {
+            return None;
+        }
+        let kw = b.max(1);
+        // Band positions the functional reads.
+        let read: Vec<usize> = (0..n)
+            .filter(|&new| p[self.perm[new]] != 0.0 || q[self.perm[new]] != 0.0)
+            .collect();
+        // Back substitution in band order stops at the first position read,
+        // in reverse order at `n − 1 − last`; nothing read, nothing to solve
+        // back.
+        let (reversed, lo) = match (read.first(), read.last()) {
+            (Some(&first), Some(&last)) if n - 1 - last > first => (true, n - 1 - last),
+            (Some(&first), _) => (false, first),
+            _ => (false, n),
+        };
+        let new_of = |e: usize| if reversed { n - 1 - e } else { e };
+        let (w, kwidth) = (2 * b + 1, 2 * kw + 1);
+        let mut rows = [
+            vec![0.0; n * kwidth],
+            vec![0.0; n * kwidth],
+            vec![0.0; n * kwidth],
+        ];
+        for e in 0..n {
+            let i = new_of(e);
+            for j in 0..kwidth {
+                // Column e + j − kw in elimination order, offset o in the band.
+                let Some(o) = (j + b).checked_sub(kw).filter(|&o| o < w) else {
+                    continue;
+                };
+                let o = if reversed { 2 * b - o } else { o };
+                for (dst, src) in rows.iter_mut().zip([&self.k, &self.m, &self.c]) {
+                    dst[e * kwidth + j] = src[i * w + o];
+                }
+            }
+        }
+        let [k, m, c] = rows;
+        let by_elimination = |v: &[f64]| (0..n).map(|e| v[self.perm[new_of(e)]]).collect();
+        let store_len = (n - lo) * INTERLEAVE * (2 * kwidth + 2) * LANE_BATCH;
+        Some(Readout {
+            kb_width: kw,
+            lo,
+            k,
+            m,
+            c,
+            fk: by_elimination(kb),
+            fc: by_elimination(cb),
+            p: by_elimination(p),
+            q: by_elimination(q),
+            store: vec![0.0; store_len],
+        })
+    }
+
+    /// The readout at up to [`READOUT_BATCH`] frequencies `omegas`:
+    /// `out[l]` for `omegas[l]`, and `ok[l]` false where a pivot vanished or
+    /// the value is not finite (an undamped resonance). The same
+    /// elimination with partial pivoting as [`BandSystem::solve`], one
+    /// frequency per vector lane, row interchanges chosen per lane.
+    pub(crate) fn solve_readout(
+        &self,
+        readout: &mut Readout,
+        omegas: &[f64],
+        out: &mut [C64],
+        ok: &mut [bool],
+    ) {
+        assert!(
+            omegas.len() <= READOUT_BATCH,
+            "at most {READOUT_BATCH} frequencies"
+        );
+        self.arch.dispatch(ReadoutSolve {
+            n: self.n,
+            readout,
+            omegas,
+            out,
+            ok,
+        });
+    }
+}
+
+/// [`BandSystem::solve_readout`] as a [`pulp::WithSimd`] operation.
+struct ReadoutSolve<'a> {
+    n: usize,
+    readout: &'a mut Readout,
+    omegas: &'a [f64],
+    out: &'a mut [C64],
+    ok: &'a mut [bool],
+}
+
+impl pulp::WithSimd for ReadoutSolve<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let ReadoutSolve {
+            n,
+            readout,
+            omegas,
+            out,
+            ok,
+        } = self;
+        let lanes = S::F64_LANES;
+        let vectors = omegas.len().div_ceil(lanes);
+        let mut w = [0.0; READOUT_BATCH];
+        w[..omegas.len()].copy_from_slice(omegas);
+        // Pad with the last frequency; the padding lanes are discarded.
+        if let Some(&last) = omegas.last() {
+            w[omegas.len()..vectors * lanes].fill(last);
+        }
+        let mut done = 0;
+        while done < vectors {
+            let count = if vectors - done >= INTERLEAVE {
+                INTERLEAVE
+            } else {
+                1
+            };
+            let mut re = [0.0; READOUT_BATCH];
+            let mut im = [0.0; READOUT_BATCH];
+            let mut good = [0.0; READOUT_BATCH];
+            let at = done * lanes;
+            let span = at..at + count * lanes;
+            let (re_s, im_s, good_s) = (
+                &mut re[span.clone()],
+                &mut im[span.clone()],
+                &mut good[span.clone()],
+            );
+            let w = &w[span];
+            let parts = (re_s, im_s, good_s);
+            match (readout.kb_width, count) {
+                (1, INTERLEAVE) => eliminate::<S, 1, 2, 3, INTERLEAVE>(simd, n, readout, w, parts),
+                (1, _) => eliminate::<S, 1, 2, 3, 1>(simd, n, readout, w, parts),
+                (2, INTERLEAVE) => eliminate::<S, 2, 3, 5, INTERLEAVE>(simd, n, readout, w, parts),
+                (2, _) => eliminate::<S, 2, 3, 5, 1>(simd, n, readout, w, parts),
+                (_, INTERLEAVE) => eliminate::<S, 3, 4, 7, INTERLEAVE>(simd, n, readout, w, parts),
+                (_, _) => eliminate::<S, 3, 4, 7, 1>(simd, n, readout, w, parts),
+            }
+            for l in at..(at + count * lanes).min(omegas.len()) {
+                out[l] = C64::new(re[l], im[l]);
+                ok[l] = good[l] > 0.5;
+            }
+            done += count;
+        }
+    }
+}
+
+/// The active window of one vector of frequencies at step `k` of the
+/// readout elimination: rows `k ..= k + B` (the pivot candidates), columns
+/// `k ..= k + 2B` (all they can reach after row interchanges), and their
+/// right-hand sides. `R = B + 1`, `W = 2B + 1`.
+#[derive(Clone, Copy)]
+struct Window<S: pulp::Simd, const R: usize, const W: usize> {
+    ar: [[S::f64s; W]; R],
+    ai: [[S::f64s; W]; R],
+    xr: [S::f64s; R],
+    xi: [S::f64s; R],
+    w: S::f64s,
+    w2: S::f64s,
+    /// Least `1/|pivot|²` so far: zero where a pivot's square overflowed.
+    /// A zero, infinite or NaN pivot makes the inverse pivot NaN, which
+    /// reaches the value and fails the finite check at the end.
+    least_scale: S::f64s,
+}
+
+/// Elimination row `e` as window row `r` of step `e − r`: window column `j`
+/// is entry `j + B − r` of the stored row, zero past its end.
+#[inline(always)]
+fn load_row<S: pulp::Simd, const R: usize, const W: usize>(
+    simd: S,
+    readout: &Readout,
+    win: &mut Window<S, R, W>,
+    e: usize,
+    r: usize,
+) {
+    let zero = simd.splat_f64s(0.0);
+    let shift = R - 1 - r;
+    let at = e * W..(e + 1) * W;
+    let (k, m, c) = (
+        &readout.k[at.clone()],
+        &readout.m[at.clone()],
+        &readout.c[at],
+    );
+    for j in 0..W {
+        let s = j + shift;
+        let (re, im) = if s < W {
+            (
+                simd.negate_mul_add_f64s(win.w2, simd.splat_f64s(m[s]), simd.splat_f64s(k[s])),
+                simd.mul_f64s(win.w, simd.splat_f64s(c[s])),
+            )
+        } else {
+            (zero, zero)
+        };
+        win.ar[r][j] = re;
+        win.ai[r][j] = im;
+    }
+    win.xr[r] = simd.splat_f64s(readout.fk[e]);
+    win.xi[r] = simd.mul_f64s(win.w, simd.splat_f64s(readout.fc[e]));
+}
+
+/// The window of step 0 for the frequencies `w`.
+#[inline(always)]
+fn first_window<S: pulp::Simd, const R: usize, const W: usize>(
+    simd: S,
+    readout: &Readout,
+    n: usize,
+    w: S::f64s,
+) -> Window<S, R, W> {
+    let zero = simd.splat_f64s(0.0);
+    let mut win = Window {
+        ar: [[zero; W]; R],
+        ai: [[zero; W]; R],
+        xr: [zero; R],
+        xi: [zero; R],
+        w,
+        w2: simd.mul_f64s(w, w),
+        least_scale: simd.splat_f64s(f64::INFINITY),
+    };
+    // A constant trip count (unrolled), so that every index into the
+    // window is a constant and the window can live in registers.
+    for r in 0..R {
+        if r < n {
+            load_row(simd, readout, &mut win, r, r);
+        }
+    }
+    win
+}
+
+/// The window of step 0 for vector `v` of the frequencies `omegas`.
+#[inline(always)]
+fn window_at<S: pulp::Simd, const R: usize, const W: usize>(
+    simd: S,
+    readout: &Readout,
+    n: usize,
+    omegas: &[f64],
+    v: usize,
+) -> Window<S, R, W> {
+    let lanes = S::F64_LANES;
+    first_window(
+        simd,
+        readout,
+        n,
+        simd.partial_load_f64s(&omegas[v * lanes..(v + 1) * lanes]),
+    )
+}
+
+/// Step `k` of the elimination: partial pivoting per lane (each candidate
+/// larger than the best so far is swapped into window row 0), the rows below
+/// reduced, the pivot row stored in `row` (`2W + 2` vectors: the entries right
+/// of the pivot, the right-hand side and the inverse pivot, real parts before
+/// imaginary ones) when back substitution will need it, and the window moved
+/// one row down and one column right.
+#[inline(always)]
+fn step<S: pulp::Simd, const R: usize, const W: usize>(
+    simd: S,
+    readout: &Readout,
+    win: &mut Window<S, R, W>,
+    n: usize,
+    k: usize,
+    row: Option<&mut [S::f64s]>,
+) {
+    let zero = simd.splat_f64s(0.0);
+    let Window { ar, ai, xr, xi, .. } = win;
+    let mut best = l1(simd, ar[0][0], ai[0][0]);
+    for r in 1..R {
+        let cand = l1(simd, ar[r][0], ai[r][0]);
+        let swap = simd.greater_than_f64s(cand, best);
+        best = simd.select_f64s(swap, cand, best);
+        for j in 0..W {
+            let (u, l) = (ar[0][j], ar[r][j]);
+            ar[0][j] = simd.select_f64s(swap, l, u);
+            ar[r][j] = simd.select_f64s(swap, u, l);
+            let (u, l) = (ai[0][j], ai[r][j]);
+            ai[0][j] = simd.select_f64s(swap, l, u);
+            ai[r][j] = simd.select_f64s(swap, u, l);
+        }
+        let (u, l) = (xr[0], xr[r]);
+        xr[0] = simd.select_f64s(swap, l, u);
+        xr[r] = simd.select_f64s(swap, u, l);
+        let (u, l) = (xi[0], xi[r]);
+        xi[0] = simd.select_f64s(swap, l, u);
+        xi[r] = simd.select_f64s(swap, u, l);
+    }
+    let (pr, pi) = (ar[0][0], ai[0][0]);
+    let scale = simd.div_f64s(
+        simd.splat_f64s(1.0),
+        simd.mul_add_f64s(pr, pr, simd.mul_f64s(pi, pi)),
+    );
+    win.least_scale = simd.min_f64s(win.least_scale, scale);
+    let inv = (
+        simd.mul_f64s(pr, scale),
+        simd.neg_f64s(simd.mul_f64s(pi, scale)),
+    );
+    for r in 1..R {
+        let l = cmul(simd, (ar[r][0], ai[r][0]), inv);
+        for j in 1..W {
+            let (ur, ui) = cmul(simd, l, (ar[0][j], ai[0][j]));
+            ar[r][j] = simd.sub_f64s(ar[r][j], ur);
+            ai[r][j] = simd.sub_f64s(ai[r][j], ui);
+        }
+        let (ur, ui) = cmul(simd, l, (xr[0], xi[0]));
+        xr[r] = simd.sub_f64s(xr[r], ur);
+        xi[r] = simd.sub_f64s(xi[r], ui);
+    }
+    if let Some(row) = row {
+        for j in 1..W {
+            row[j - 1] = ar[0][j];
+            row[W - 1 + j - 1] = ai[0][j];
+        }
+        row[2 * W - 2] = xr[0];
+        row[2 * W - 1] = xi[0];
+        row[2 * W] = inv.0;
+        row[2 * W + 1] = inv.1;
+    }
+    for r in 0..R - 1 {
+        for j in 0..W - 1 {
+            ar[r][j] = ar[r + 1][j + 1];
+            ai[r][j] = ai[r + 1][j + 1];
+        }
+        ar[r][W - 1] = zero;
+        ai[r][W - 1] = zero;
+        xr[r] = xr[r + 1];
+        xi[r] = xi[r + 1];
+    }
+    if k + R < n {
+        load_row(simd, readout, win, k + R, R - 1);
+    } else {
+        win.ar[R - 1] = [zero; W];
+        win.ai[R - 1] = [zero; W];
+        win.xr[R - 1] = zero;
+        win.xi[R - 1] = zero;
+    }
+}
+
+/// Back substitution of vector `v` of `vectors` from row `n − 1` down to
+/// `readout.lo` over the stored pivot rows, the readout summed on the way.
+#[inline(always)]
+fn substitute<S: pulp::Simd, const W: usize>(
+    simd: S,
+    readout: &Readout,
+    n: usize,
+    w: S::f64s,
+    store: &[S::f64s],
+    (v, vectors): (usize, usize),
+) -> (S::f64s, S::f64s) {
+    let zero = simd.splat_f64s(0.0);
+    let slots = 2 * W + 2;
+    let lo = readout.lo;
+    // xs[j] is x at elimination index e + j.
+    let mut xs = [(zero, zero); W];
+    let mut acc = (zero, zero);
+    for e in (lo..n).rev() {
+        let at = ((e - lo) * vectors + v) * slots;
+        let row = &store[at..at + slots];
+        let (mut sr, mut si) = (row[2 * W - 2], row[2 * W - 1]);
+        for j in 1..W {
+            let (ur, ui) = cmul(simd, (row[j - 1], row[W - 1 + j - 1]), xs[j]);
+            sr = simd.sub_f64s(sr, ur);
+            si = simd.sub_f64s(si, ui);
+        }
+        let x = cmul(simd, (sr, si), (row[2 * W], row[2 * W + 1]));
+        for j in (2..W).rev() {
+            xs[j] = xs[j - 1];
+        }
+        xs[1] = x;
+        let (p, q) = (readout.p[e], readout.q[e]);
+        if p != 0.0 || q != 0.0 {
+            let weight = (simd.splat_f64s(p), simd.mul_f64s(w, simd.splat_f64s(q)));
+            let (tr, ti) = cmul(simd, weight, x);
+            acc = (simd.add_f64s(acc.0, tr), simd.add_f64s(acc.1, ti));
+        }
+    }
+    acc
+}
+
+/// The pivot row of vector `v` of `vectors` at step `k`, where back
+/// substitution will need it (`k ≥ lo`).
+#[inline(always)]
+fn pivot_row<T>(
+    store: &mut [T],
+    k: usize,
+    lo: usize,
+    (v, vectors): (usize, usize),
+    slots: usize,
+) -> Option<&mut [T]> {
+    (k >= lo).then(|| {
+        let at = ((k - lo) * vectors + v) * slots;
+        &mut store[at..at + slots]
+    })
+}
+
+/// Back substitution of vector `v` of `vectors` (window `win`), its value and
+/// lane verdict (1 or 0) stored at its lanes of `out` (real parts, imaginary
+/// parts, verdicts).
+#[inline(always)]
+fn finish<S: pulp::Simd, const R: usize, const W: usize>(
+    simd: S,
+    readout: &Readout,
+    n: usize,
+    (out_re, out_im, out_good): &mut (&mut [f64], &mut [f64], &mut [f64]),
+    store: &[S::f64s],
+    (win, v, vectors): (&Window<S, R, W>, usize, usize),
+) {
+    let lanes = S::F64_LANES;
+    let one = simd.splat_f64s(1.0);
+    let zero = simd.splat_f64s(0.0);
+    let big = simd.splat_f64s(f64::MAX);
+    let (re, im) = substitute::<S, W>(simd, readout, n, win.w, store, (v, vectors));
+    let finite = simd.and_m64s(
+        simd.less_than_or_equal_f64s(simd.abs_f64s(re), big),
+        simd.less_than_or_equal_f64s(simd.abs_f64s(im), big),
+    );
+    let good = simd.and_m64s(finite, simd.greater_than_f64s(win.least_scale, zero));
+    let span = v * lanes..(v + 1) * lanes;
+    simd.partial_store_f64s(&mut out_re[span.clone()], re);
+    simd.partial_store_f64s(&mut out_im[span.clone()], im);
+    simd.partial_store_f64s(&mut out_good[span], simd.select_f64s(good, one, zero));
+}
+
+/// `V` vectors of frequencies (`V` = 1 or [`INTERLEAVE`]) through the band
+/// elimination, the readout accumulated during back substitution from row
+/// `n − 1` down to `readout.lo`; the values and lane verdicts (1 or 0) are
+/// stored in `out_re`, `out_im`, `out_good`. `B` is the kernel's
+/// half-bandwidth, `R = B + 1`, `W = 2B + 1`.
+#[inline(always)]
+fn eliminate<S: pulp::Simd, const B: usize, const R: usize, const W: usize, const V: usize>(
+    simd: S,
+    n: usize,
+    readout: &mut Readout,
+    omegas: &[f64],
+    mut out: (&mut [f64], &mut [f64], &mut [f64]),
+) {
+    debug_assert!(R == B + 1 && W == 2 * B + 1 && readout.kb_width == B);
+    let lo = readout.lo;
+    let slots = 2 * W + 2;
+    // The store is taken out for the call so that the tables stay readable.
+    let mut store_buf = std::mem::take(&mut readout.store);
+    let (store, _) = S::as_mut_simd_f64s(&mut store_buf);
+    let tables = &*readout;
+    // Separate locals, not an array indexed in a loop, so that each window
+    // stays in registers; the four dependency chains, one after another in
+    // program order, overlap in the processor.
+    if V == INTERLEAVE {
+        let mut w0: Window<S, R, W> = window_at(simd, tables, n, omegas, 0);
+        let mut w1: Window<S, R, W> = window_at(simd, tables, n, omegas, 1);
+        for k in 0..n {
+            step(
+                simd,
+                tables,
+                &mut w0,
+                n,
+                k,
+                pivot_row(store, k, lo, (0, V), slots),
+            );
+            step(
+                simd,
+                tables,
+                &mut w1,
+                n,
+                k,
+                pivot_row(store, k, lo, (1, V), slots),
+            );
+        }
+        finish(simd, tables, n, &mut out, store, (&w0, 0, V));
+        finish(simd, tables, n, &mut out, store, (&w1, 1, V));
+    } else {
+        let mut w0: Window<S, R, W> = window_at(simd, tables, n, omegas, 0);
+        for k in 0..n {
+            step(
+                simd,
+                tables,
+                &mut w0,
+                n,
+                k,
+                pivot_row(store, k, lo, (0, V), slots),
+            );
+        }
+        finish(simd, tables, n, &mut out, store, (&w0, 0, V));
+    }
+    readout.store = store_buf;
 }
 
 #[cfg(test)]
@@ -706,6 +1239,261 @@ mod tests {
         }
     }
 
+    /// A chain of `n` bodies on the seat (half-bandwidth 1).
+    fn chain(n: usize) -> System {
+        let mut m = Model::new("chain");
+        m.bases.push(Base::new("seat"));
+        for i in 0..n {
+            m.bodies
+                .push(Body::new(&format!("c{i}"), 2.0 + (i % 3) as f64, &[Dof::Z]));
+            let to = if i == 0 {
+                "seat".to_string()
+            } else {
+                format!("c{}", i - 1)
+            };
+            m.elements.push(Element::new(
+                &format!("k{i}"),
+                format!("c{i}").as_str(),
+                to.as_str(),
+                1.0e4 * (1.0 + 0.3 * i as f64),
+                20.0 + 5.0 * (i % 4) as f64,
+            ));
+        }
+        m.assemble().unwrap()
+    }
+
+    /// Two chains of `n` bodies side by side, joined by a rung at every
+    /// level (half-bandwidth 2).
+    fn ladder(n: usize) -> System {
+        let mut m = Model::new("ladder");
+        m.bases.push(Base::new("seat"));
+        for i in 0..n {
+            for side in ["a", "b"] {
+                let body = format!("{side}{i}");
+                m.bodies
+                    .push(Body::new(&body, 2.0 + (i % 3) as f64, &[Dof::Z]));
+                let to = if i == 0 {
+                    "seat".to_string()
+                } else {
+                    format!("{side}{}", i - 1)
+                };
+                m.elements.push(Element::new(
+                    &format!("k{body}"),
+                    body.as_str(),
+                    to.as_str(),
+                    4.0e4 + 1.0e3 * i as f64,
+                    120.0,
+                ));
+            }
+            m.elements.push(Element::new(
+                &format!("rung{i}"),
+                format!("a{i}").as_str(),
+                format!("b{i}").as_str(),
+                1.0e4,
+                60.0,
+            ));
+        }
+        m.assemble().unwrap()
+    }
+
+    /// `Σ (p + iω q) x`.
+    fn functional(x: &[C64], p: &[f64], q: &[f64], w: f64) -> C64 {
+        x.iter()
+            .zip(p.iter().zip(q))
+            .map(|(x, (&p, &q))| C64::new(p, w * q) * x)
+            .sum()
+    }
+
+    /// The readout at every frequency of `omegas` on the instruction set of
+    /// `simd`, [`READOUT_BATCH`] at a time.
+    fn readout_with<S: pulp::Simd>(
+        simd: S,
+        band: &BandSystem,
+        readout: &mut Readout,
+        omegas: &[f64],
+    ) -> (Vec<C64>, Vec<bool>) {
+        let mut out = vec![C64::new(0.0, 0.0); omegas.len()];
+        let mut ok = vec![false; omegas.len()];
+        for (i, w) in omegas.chunks(READOUT_BATCH).enumerate() {
+            let r = i * READOUT_BATCH..i * READOUT_BATCH + w.len();
+            let op = ReadoutSolve {
+                n: band.n,
+                readout: &mut *readout,
+                omegas: w,
+                out: &mut out[r.clone()],
+                ok: &mut ok[r],
+            };
+            pulp::WithSimd::with_simd(op, simd);
+        }
+        (out, ok)
+    }
+
+    /// The readout of single displacements, a relative displacement and
+    /// the base force equals the same functional of the one-frequency
+    /// solve, on every instruction set this processor has, for bands of
+    /// half-width 0 to 3, in both elimination orders, with the four-vector
+    /// groups and the single vectors of a batch both used.
+    #[test]
+    fn readout_equals_single_solve_on_every_instruction_set() {
+        let mut widths = Vec::new();
+        for sys in [chain(1), chain(13), ladder(6), tree()] {
+            let n = sys.n_dofs();
+            let band = BandSystem::new(&sys);
+            widths.push(band.b);
+            let kb: Vec<f64> = sys.input_stiffness.column(0).iter().copied().collect();
+            let cb: Vec<f64> = sys.input_damping.column(0).iter().copied().collect();
+            let unit = |i: usize| {
+                (0..n)
+                    .map(|j| f64::from(u8::from(i == j)))
+                    .collect::<Vec<_>>()
+            };
+            let zero = vec![0.0; n];
+            let mut relative = unit(n - 1);
+            relative[n / 2] -= 1.0;
+            let base_force: Vec<f64> = kb.iter().map(|k| -k).collect();
+            let base_force_c: Vec<f64> = cb.iter().map(|c| -c).collect();
+            let functionals = [
+                (unit(0), zero.clone()),
+                (unit(n - 1), zero.clone()),
+                (unit(n / 2), zero.clone()),
+                (relative, zero.clone()),
+                (base_force, base_force_c),
+            ];
+            // 45 frequencies, 0.7 Hz to ~830 Hz: full groups and single
+            // vectors in every batch, whatever the vector width.
+            let omegas: Vec<f64> = (0..45)
+                .map(|i| 2.0 * std::f64::consts::PI * 0.7 * 1.17f64.powi(i))
+                .collect();
+            let mut single = band.work();
+            for (p, q) in &functionals {
+                let Some(mut readout) = band.readout(&kb, &cb, p, q) else {
+                    assert!(band.b > READOUT_MAX_B, "b = {}", band.b);
+                    continue;
+                };
+                let mut paths = Vec::new();
+                let (mut out, mut ok) = (vec![C64::new(0.0, 0.0); 45], vec![false; 45]);
+                for (i, w) in omegas.chunks(READOUT_BATCH).enumerate() {
+                    let r = i * READOUT_BATCH..i * READOUT_BATCH + w.len();
+                    band.solve_readout(&mut readout, w, &mut out[r.clone()], &mut ok[r]);
+                }
+                paths.push(("dispatched", (out, ok)));
+                let scalar = readout_with(pulp::Scalar::new(), &band, &mut readout, &omegas);
+                paths.push(("scalar", scalar));
+                #[cfg(target_arch = "x86_64")]
+                if let Some(v3) = pulp::x86::V3::try_new() {
+                    paths.push(("avx2", readout_with(v3, &band, &mut readout, &omegas)));
+                }
+                #[cfg(target_arch = "x86_64")]
+                if let Some(v4) = pulp::x86::V4::try_new() {
+                    paths.push(("avx512", readout_with(v4, &band, &mut readout, &omegas)));
+                }
+                for (path, (out, ok)) in paths {
+                    for (l, &w) in omegas.iter().enumerate() {
+                        let x = band
+                            .solve(w, first_base_force(&sys, w), &mut single)
+                            .unwrap()
+                            .to_vec();
+                        let want = functional(&x, p, q, w);
+                        assert!(ok[l], "{path}, n = {n}: ω = {w}");
+                        assert!(
+                            (out[l] - want).norm() <= 1e-11 * want.norm(),
+                            "{path}, n = {n}, ω = {w}: {} vs {want}",
+                            out[l]
+                        );
+                    }
+                }
+            }
+        }
+        widths.sort_unstable();
+        widths.dedup();
+        assert!(widths.starts_with(&[0, 1, 2]), "half-bandwidths {widths:?}");
+    }
+
+    /// Back substitution stops at the first DoF read, in whichever order
+    /// leaves it latest.
+    #[test]
+    fn readout_eliminates_towards_the_dofs_it_reads() {
+        let sys = chain(13);
+        let band = BandSystem::new(&sys);
+        let n = 13;
+        let lo = |read: &[usize]| {
+            let mut p = vec![0.0; n];
+            for &i in read {
+                p[i] = 1.0;
+            }
+            band.readout(&vec![1.0; n], &vec![0.0; n], &p, &vec![0.0; n])
+                .unwrap()
+                .lo
+        };
+        assert_eq!(lo(&[12]), 12);
+        assert_eq!(lo(&[0]), 12);
+        assert_eq!(lo(&[3, 9]), 3);
+        assert_eq!(lo(&[2, 5]), 7);
+        assert_eq!(lo(&[]), 13);
+    }
+
+    /// An undamped resonance fails its own lane only, and an overflowing
+    /// pivot square (entries near 1e200) fails its lane instead of
+    /// returning zero.
+    #[test]
+    fn readout_refuses_a_resonance_and_an_overflow_in_their_lanes_only() {
+        let w = 2.0 * std::f64::consts::PI;
+        let sys = undamped_sdof(w);
+        let band = BandSystem::new(&sys);
+        let mut readout = band.readout(&[w * w], &[0.0], &[1.0], &[0.0]).unwrap();
+        let omegas = [0.5 * w, w, 2.0 * w];
+        let (mut out, mut ok) = ([C64::new(0.0, 0.0); 3], [true; 3]);
+        band.solve_readout(&mut readout, &omegas, &mut out, &mut ok);
+        assert_eq!(ok, [true, false, true]);
+        // Undamped SDOF: X/U = 1 / (1 − r²).
+        assert!((out[0].re - 1.0 / 0.75).abs() < 1e-12, "{}", out[0]);
+        assert!((out[2].re + 1.0 / 3.0).abs() < 1e-12, "{}", out[2]);
+
+        // Beyond what a model file may hold (k ≤ 1e15), set after assembly.
+        let mut big = undamped_sdof(1.0);
+        big.stiffness[(0, 0)] = 1e200;
+        let band = BandSystem::new(&big);
+        let mut readout = band.readout(&[1e200], &[0.0], &[1.0], &[0.0]).unwrap();
+        let (mut out, mut ok) = ([C64::new(0.0, 0.0); 1], [true; 1]);
+        band.solve_readout(&mut readout, &[1.0], &mut out, &mut ok);
+        assert!(!ok[0], "{}", out[0]);
+        // The one-frequency solve scales its reciprocal and gets it right.
+        let mut work = band.work();
+        let x = band
+            .solve(1.0, |_| C64::new(1e200, 0.0), &mut work)
+            .unwrap();
+        assert!((x[0] - C64::new(1.0, 0.0)).norm() < 1e-12, "{}", x[0]);
+    }
+
+    /// The zero diagonal of [`lanes_interchange_rows_where_their_pivot_vanishes`]
+    /// through the readout: only the lanes at ω = 2 rad/s interchange rows,
+    /// and every lane gives the dense solution.
+    #[test]
+    fn readout_interchanges_rows_where_its_pivot_vanishes() {
+        let sys = zero_pivot();
+        let band = BandSystem::new(&sys);
+        let omegas = [1.0, 2.0, 3.0, 2.0, 0.5, 2.0, 1.5, 2.0, 2.0, 0.25];
+        for dof in 0..2 {
+            let mut p = [0.0; 2];
+            p[dof] = 1.0;
+            let mut readout = band
+                .readout(&[3.0, 0.0], &[0.0, 0.5], &p, &[0.0; 2])
+                .unwrap();
+            let (mut out, mut ok) = ([C64::new(0.0, 0.0); 10], [false; 10]);
+            band.solve_readout(&mut readout, &omegas, &mut out, &mut ok);
+            assert_eq!(ok, [true; 10]);
+            for (l, &w) in omegas.iter().enumerate() {
+                let dense = dense_solution(&sys, w);
+                assert!(
+                    (out[l] - dense[dof]).norm() <= 1e-14 * dense.norm(),
+                    "ω = {w}, dof {dof}: {} vs {}",
+                    out[l],
+                    dense[dof]
+                );
+            }
+        }
+    }
+
     /// An undamped resonance fails its own lane only.
     #[test]
     fn lane_solve_refuses_a_resonance_in_its_lane_only() {
@@ -722,11 +1510,9 @@ mod tests {
         assert!((out[2].re + 1.0 / 3.0).abs() < 1e-12, "{}", out[2]);
     }
 
-    /// A zero diagonal at ω = 2 rad/s (k0 + k1 − ω² m0 = 0, no damping on
-    /// the first body): only the lanes at that frequency must interchange
-    /// rows, and they still give the dense solution.
-    #[test]
-    fn lanes_interchange_rows_where_their_pivot_vanishes() {
+    /// `k0 + k1 − ω² m0 = 0` at ω = 2 rad/s with no damping on the first
+    /// body: a zero first pivot there.
+    fn zero_pivot() -> System {
         let mut m = Model::new("zero pivot");
         m.bases.push(Base::new("seat"));
         m.bodies.push(Body::new("first", 1.0, &[Dof::Z]));
@@ -737,7 +1523,15 @@ mod tests {
             .push(Element::new("k1", "first", "second", 1.0, 0.0));
         m.elements
             .push(Element::new("c2", "second", "seat", 0.0, 0.5));
-        let sys = m.assemble().unwrap();
+        m.assemble().unwrap()
+    }
+
+    /// A zero diagonal at ω = 2 rad/s (k0 + k1 − ω² m0 = 0, no damping on
+    /// the first body): only the lanes at that frequency must interchange
+    /// rows, and they still give the dense solution.
+    #[test]
+    fn lanes_interchange_rows_where_their_pivot_vanishes() {
+        let sys = zero_pivot();
         let band = BandSystem::new(&sys);
         let omegas = [1.0, 2.0, 3.0, 2.0, 0.5];
         let (mut out, mut ok) = ([C64::new(0.0, 0.0); 10], [false; 5]);

@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use wbv_mdof::System;
 
-use crate::band::{BandSystem, BandWork, LANE_BATCH, LaneWork};
+use crate::band::{BandSystem, BandWork, LANE_BATCH, LaneWork, READOUT_BATCH, Readout};
 use crate::diagonal::{Diagonal, diagonalize, eigen_residual, norm1, norm1_real};
 use crate::error::{Error, Result, check_freqs, input_index, output_index};
 use crate::modal_sum::{BLOCK, BlockScratch, ModalTerms, Trust};
@@ -465,27 +465,56 @@ impl FrequencyResponse {
                 }
             } else if count > 0 {
                 let band = self.band.get_or_init(|| BandSystem::new(&self.sys));
-                let lanes = lanes.get_or_insert_with(|| Lanes::new(&self.sys, band, b));
-                for batch in pending[..count].chunks(LANE_BATCH) {
-                    let mut w = [0.0; LANE_BATCH];
-                    for (w, &i) in w.iter_mut().zip(batch) {
-                        *w = omegas[i];
+                let lanes = lanes.get_or_insert_with(|| Lanes::new(&self.sys, band, b, quantity));
+                if let Some(readout) = lanes.readout.as_mut() {
+                    for batch in pending[..count].chunks(READOUT_BATCH) {
+                        let mut w = [0.0; READOUT_BATCH];
+                        for (w, &i) in w.iter_mut().zip(batch) {
+                            *w = omegas[i];
+                        }
+                        let w = &w[..batch.len()];
+                        let mut ok = [false; READOUT_BATCH];
+                        let mut values = [C64::new(0.0, 0.0); READOUT_BATCH];
+                        band.solve_readout(readout, w, &mut values, &mut ok);
+                        for (l, &i) in batch.iter().enumerate() {
+                            solved[i] = if ok[l] {
+                                Some(readout_quantity(
+                                    &self.sys, b, quantity, omegas[i], values[l],
+                                ))
+                            } else {
+                                // A lane that failed (a vanishing or
+                                // overflowing pivot) is solved again by the
+                                // one-frequency elimination, whose verdict
+                                // stands.
+                                let work = work.get_or_insert_with(|| band.work());
+                                let (w, f) = (omegas[i], block[i]);
+                                direct_value(&self.sys, band, work, b, quantity, w, f).ok()
+                            };
+                        }
                     }
-                    let w = &w[..batch.len()];
-                    let mut ok = [false; LANE_BATCH];
-                    band.solve_lanes(
-                        w,
-                        &lanes.kb,
-                        &lanes.cb,
-                        &mut lanes.work,
-                        &mut lanes.x,
-                        &mut ok,
-                    );
-                    let n = self.sys.n_dofs();
-                    for (l, &i) in batch.iter().enumerate() {
-                        if ok[l] {
-                            let x = &lanes.x[l * n..(l + 1) * n];
-                            solved[i] = Some(direct_quantity(&self.sys, b, quantity, omegas[i], x));
+                } else {
+                    for batch in pending[..count].chunks(LANE_BATCH) {
+                        let mut w = [0.0; LANE_BATCH];
+                        for (w, &i) in w.iter_mut().zip(batch) {
+                            *w = omegas[i];
+                        }
+                        let w = &w[..batch.len()];
+                        let mut ok = [false; LANE_BATCH];
+                        band.solve_lanes(
+                            w,
+                            &lanes.kb,
+                            &lanes.cb,
+                            &mut lanes.work,
+                            &mut lanes.x,
+                            &mut ok,
+                        );
+                        let n = self.sys.n_dofs();
+                        for (l, &i) in batch.iter().enumerate() {
+                            if ok[l] {
+                                let x = &lanes.x[l * n..(l + 1) * n];
+                                solved[i] =
+                                    Some(direct_quantity(&self.sys, b, quantity, omegas[i], x));
+                            }
                         }
                     }
                 }
@@ -643,8 +672,22 @@ fn direct_quantity(sys: &System, b: usize, quantity: &Quantity, omega: f64, x: &
     }
 }
 
-/// The workspace of the lane-parallel direct solves of one evaluation.
+/// The quantity asked from the readout `r` of [`Lanes::new`] at `ω > 0`.
+fn readout_quantity(sys: &System, b: usize, quantity: &Quantity, omega: f64, r: C64) -> C64 {
+    match quantity {
+        Quantity::Displacement { .. } => r,
+        Quantity::ApparentMass | Quantity::Impedance => {
+            (C64::new(sys.base_stiffness[(b, b)], omega * sys.base_damping[(b, b)]) + r)
+                / (-omega * omega)
+        }
+    }
+}
+
+/// The workspace of the lane-parallel direct solves of one evaluation: the
+/// readout of the quantity where the band is narrow enough for it
+/// ([`BandSystem::solve_readout`]), the whole solution otherwise.
 struct Lanes {
+    readout: Option<Readout>,
     kb: Vec<f64>,
     cb: Vec<f64>,
     work: LaneWork,
@@ -652,12 +695,33 @@ struct Lanes {
 }
 
 impl Lanes {
-    fn new(sys: &System, band: &BandSystem, b: usize) -> Self {
+    fn new(sys: &System, band: &BandSystem, b: usize, quantity: &Quantity) -> Self {
+        let n = sys.n_dofs();
+        let kb: Vec<f64> = sys.input_stiffness.column(b).iter().copied().collect();
+        let cb: Vec<f64> = sys.input_damping.column(b).iter().copied().collect();
+        // The readout Σ (p + iω q) x: the displacement (relative to a
+        // reference DoF), or the part −(Kb + iω Cb)ᵀ x of the base force.
+        let (mut p, mut q) = (vec![0.0; n], vec![0.0; n]);
+        match quantity {
+            Quantity::Displacement { output, reference } => {
+                p[*output] += 1.0;
+                if let Some(r) = reference {
+                    p[*r] -= 1.0;
+                }
+            }
+            Quantity::ApparentMass | Quantity::Impedance => {
+                for i in 0..n {
+                    p[i] = -kb[i];
+                    q[i] = -cb[i];
+                }
+            }
+        }
         Lanes {
-            kb: sys.input_stiffness.column(b).iter().copied().collect(),
-            cb: sys.input_damping.column(b).iter().copied().collect(),
+            readout: band.readout(&kb, &cb, &p, &q),
+            kb,
+            cb,
             work: band.lane_work(),
-            x: vec![C64::new(0.0, 0.0); LANE_BATCH * sys.n_dofs()],
+            x: vec![C64::new(0.0, 0.0); LANE_BATCH * n],
         }
     }
 }
