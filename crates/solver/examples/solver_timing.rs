@@ -9,7 +9,7 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use wbv_mdof::{Model, System};
-use wbv_solver::{BaseMotion, FrequencyResponse, simulate};
+use wbv_solver::{BaseMotion, FrequencyResponse, FrfMethod, simulate};
 
 const SEED: u64 = 6;
 const N_FREQS: usize = 10_000;
@@ -94,11 +94,19 @@ fn main() {
         ("24dof", fixture("chain_24dof.json"), "b23.z"),
     ] {
         let sys = model.assemble().expect("model assembles");
-        let (t, _) = best(5, || {
+        let (t, (_, route)) = best(5, || {
             let frf = FrequencyResponse::new(&sys).expect("plan");
-            frf.transmissibility("seat", output, &freqs).expect("frf")
+            let t = frf.transmissibility("seat", output, &freqs).expect("frf");
+            // What the timed call did: decomposed, or solved directly.
+            let route = match (frf.is_decomposed(), frf.method()) {
+                (false, _) => "direct solves",
+                (true, FrfMethod::Modal) => "modal sum",
+                (true, _) => "decomposed, then direct solves",
+            };
+            (t, route)
         });
-        let (t_plan, frf) = best(5, || FrequencyResponse::new(&sys).expect("plan"));
+        let (t_plan, _) = best(5, || FrequencyResponse::modal(&sys).expect("plan"));
+        let frf = FrequencyResponse::new(&sys).expect("plan");
         let vals = frf.transmissibility("seat", output, &probe).expect("frf");
         let check: Vec<(f64, f64, f64)> = probe
             .iter()
@@ -106,8 +114,7 @@ fn main() {
             .map(|(&f, v)| (f, v.re, v.im))
             .collect();
         frf_times.push(format!(
-            r#""frf_{name}_s":{t:e},"frf_{name}_plan_s":{t_plan:e},"frf_{name}_method":"{:?}""#,
-            frf.method()
+            r#""frf_{name}_s":{t:e},"frf_{name}_decompose_s":{t_plan:e},"frf_{name}_method":"{route}""#,
         ));
         models.push(format!(r#""{name}":{}"#, system_json(&sys, output, &check)));
     }

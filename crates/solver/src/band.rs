@@ -148,7 +148,6 @@ impl BandSystem {
     }
 
     /// Half-bandwidth after reordering.
-    #[cfg(test)]
     pub(crate) fn half_bandwidth(&self) -> usize {
         self.b
     }

@@ -45,27 +45,36 @@ pub enum FrfMethod {
     Direct,
 }
 
-/// A frequency-response planner: decomposes a [`System`] once, then evaluates
-/// transmissibility, relative motion, apparent mass and impedance at any
-/// frequencies.
+/// A frequency-response planner: evaluates transmissibility, relative motion,
+/// apparent mass and impedance of a [`System`] at any frequencies, by a modal
+/// sum over a decomposition made once or by direct solves.
 ///
-/// The first-order state matrix (mass-normalized, balanced) is diagonalized
-/// once, `A = V Λ V⁻¹`. For symmetric stiffness and damping (every assembled
-/// model) of up to 16 DoFs the eigenvalues come from the Francis QR
-/// iteration (no Schur vectors) and each eigenvector from the `n × n`
-/// quadratic eigenproblem, with `V⁻¹` in
-/// closed form from the left eigenvectors; otherwise (and when that route
-/// meets a repeated eigenvalue) from faer's general eigen solver and an LU
-/// inverse. Each response is then a sum of `2n` modal terms
-/// `residue / (iω − λ)`, summed per conjugate pair as one real second-order
-/// term and evaluated for blocks of frequencies at once; up to eight such
-/// terms are also combined into one rational function `N(iω)/D(iω)`, used at
-/// every frequency where its own rounding bound allows.
-/// When the eigenvectors are poorly conditioned (`cond₁(V) > 1e6`, or the
-/// bound `‖A V − V Λ‖₁ ‖V⁻¹‖₁ / ‖A‖₁ + ‖I − V V⁻¹‖₁` on the reconstruction
-/// error of `A` exceeds 1e-11) the planner falls back to a
-/// direct solve per frequency, and it solves single frequencies directly where
-/// a first-order bound on the modal sum's rounding error exceeds 1e-11 of the
+/// **Choosing.** Decomposing costs about as much as `(2n)³` operations, a
+/// modal sum `n` per frequency and a direct solve `n (b + 1)²` per frequency
+/// (`b` the half-bandwidth, below). [`FrequencyResponse::new`] decomposes on
+/// the first evaluation whose grid pays for it and uses the decomposition
+/// from then on; smaller grids are solved directly (10 000 frequencies of a
+/// 24-body chain, or up to a few hundred of a 4-DoF model, on the build
+/// machine's cost model). [`FrequencyResponse::modal`] decomposes at once
+/// and always sums modes; [`FrequencyResponse::direct`] never does (the
+/// reference). All three agree to 1e-9 (tested).
+///
+/// **Modal sum.** The first-order state matrix (mass-normalized, balanced)
+/// is diagonalized once, `A = V Λ V⁻¹`. For symmetric stiffness and damping
+/// (every assembled model) of up to 16 DoFs the eigenvalues come from the
+/// Francis QR iteration (no Schur vectors) and each eigenvector from the
+/// `n × n` quadratic eigenproblem, with `V⁻¹` in closed form from the left
+/// eigenvectors; otherwise (and when that route meets a repeated eigenvalue)
+/// from faer's general eigen solver and an LU inverse. Each response is then
+/// a sum of `2n` modal terms `residue / (iω − λ)`, summed per conjugate pair
+/// as one real second-order term and evaluated for blocks of frequencies at
+/// once; up to eight such terms are also combined into one rational function
+/// `N(iω)/D(iω)`, used at every frequency where its own rounding bound
+/// allows. When the eigenvectors are poorly conditioned (`cond₁(V) > 1e6`,
+/// or the bound `‖A V − V Λ‖₁ ‖V⁻¹‖₁ / ‖A‖₁ + ‖I − V V⁻¹‖₁` on the
+/// reconstruction error of `A` exceeds 1e-11) the planner falls back to
+/// direct solves, and it solves single frequencies directly where a
+/// first-order bound on the modal sum's rounding error exceeds 1e-11 of the
 /// result (the deep roll-off of long chains).
 ///
 /// The modal sums run in the processor's widest vector instructions (chosen
@@ -75,12 +84,15 @@ pub enum FrfMethod {
 /// into slices gives the same values to rounding (within 1e-11), not always
 /// to the last bit: blocks start at the start of each call.
 ///
-/// The direct solve is Gaussian elimination with partial pivoting of
-/// `K − ω² M + iω C` in band storage, after a reverse Cuthill–McKee reordering
-/// of the DoFs: `O(n b²)` per frequency for half-bandwidth `b` (1 for a chain),
-/// with the pivots dense partial pivoting would choose. The planner solves the
-/// frequencies it sends to the direct method several at a time, one per lane
-/// of the vector registers, each with its own row interchanges.
+/// **Direct solve.** Gaussian elimination with partial pivoting of
+/// `K − ω² M + iω C` in band storage, after a reverse Cuthill–McKee
+/// reordering of the DoFs: `O(n b²)` per frequency for half-bandwidth `b`
+/// (1 for a chain), with the pivots dense partial pivoting would choose.
+/// The planners solve several frequencies at a time, one per lane of the
+/// vector registers, each with its own row interchanges; for `b ≤ 3` they
+/// keep only the active rows, in registers, and substitute back only as far
+/// as the DoFs the response reads (in whichever order of the band leaves
+/// them last).
 ///
 /// ```
 /// use wbv_mdof::{Base, Body, Dof, Element, Model};
@@ -100,6 +112,33 @@ pub enum FrfMethod {
 #[derive(Debug, Clone)]
 pub struct FrequencyResponse {
     sys: System,
+    /// Static influence `K⁻¹ Kb` (n × nb).
+    influence: DMatrix<f64>,
+    /// How evaluations choose between the decomposition and direct solves.
+    choice: Choice,
+    /// The decomposition, made on first use.
+    plan: OnceLock<Plan>,
+    /// The direct solve in band storage (reference and fallback), built on
+    /// first use.
+    band: OnceLock<BandSystem>,
+}
+
+/// How a [`FrequencyResponse`] chooses its method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Choice {
+    /// Per evaluation: direct solves when they are estimated cheaper than
+    /// decomposing first ([`direct_is_cheaper`]), else the decomposition.
+    Cheaper,
+    /// The decomposition whenever it is well conditioned.
+    Modal,
+    /// One-frequency direct solves only (the reference).
+    Reference,
+}
+
+/// The modal decomposition of the state matrix, or the reason to solve
+/// directly.
+#[derive(Debug, Clone)]
+struct Plan {
     method: FrfMethod,
     condition: f64,
     lambdas: Vec<C64>,
@@ -107,14 +146,126 @@ pub struct FrequencyResponse {
     out: DMatrix<C64>,
     /// Modal forcing `inp · f` for a generalized force `f` (2n × n).
     inp: DMatrix<C64>,
-    /// Static influence `K⁻¹ Kb` (n × nb).
-    influence: DMatrix<f64>,
-    /// The direct solve in band storage (reference and fallback), built on
-    /// first use.
-    band: OnceLock<BandSystem>,
-    /// Direct solves in vector lanes, several frequencies at once (the
-    /// planner), or one at a time (the reference, [`FrequencyResponse::direct`]).
-    lane_solves: bool,
+}
+
+impl Plan {
+    /// Diagonalizes the balanced state matrix of `sys`, falling back to the
+    /// direct method when the eigenvectors are poorly conditioned or the
+    /// eigen solver fails.
+    fn new(sys: &System) -> Plan {
+        let n = sys.n_dofs();
+        let state = BalancedState::new(sys);
+        let direct = |condition| Plan {
+            method: FrfMethod::Direct,
+            condition,
+            lambdas: Vec::new(),
+            out: DMatrix::zeros(n, 0),
+            inp: DMatrix::zeros(0, n),
+        };
+        let Some(Diagonal {
+            lambdas,
+            v,
+            w,
+            inverse_residual,
+        }) = diagonalize(&state)
+        else {
+            return direct(f64::INFINITY);
+        };
+        let condition = norm1(&v) * norm1(&w);
+        // V Λ W − A = (V Λ − A V) W + A (V W − I): the eigenpair residual
+        // (one pass over the columns) and the inverse's residual bound the
+        // reconstruction.
+        let a_norm = norm1_real(&state.a);
+        let reconstruction =
+            eigen_residual(&state.a, &v, &lambdas) * norm1(&w) / a_norm + inverse_residual;
+        if !(condition <= CONDITION_LIMIT && reconstruction <= RECONSTRUCTION_LIMIT) {
+            return direct(condition);
+        }
+        let m_inv_sqrt = &state.m_inv_sqrt;
+        let out = DMatrix::from_fn(n, 2 * n, |i, k| v[(i, k)] * (m_inv_sqrt[i] / state.scale));
+        let inp = DMatrix::from_fn(2 * n, n, |k, j| w[(k, n + j)] * m_inv_sqrt[j]);
+        Plan {
+            method: FrfMethod::Modal,
+            condition,
+            lambdas,
+            out,
+            inp,
+        }
+    }
+
+    /// The numerators of the modal terms of `quantity` at base `b`.
+    fn residues(
+        &self,
+        sys: &System,
+        influence: &DMatrix<f64>,
+        b: usize,
+        quantity: &Quantity,
+        rigid: bool,
+    ) -> Residues {
+        let m2 = self.lambdas.len();
+        let kb = sys.input_stiffness.column(b).map(|x| C64::new(x, 0.0));
+        let cb = sys.input_damping.column(b).map(|x| C64::new(x, 0.0));
+        // Modal forcing per unit base displacement: a + iω b.
+        let a = &self.inp * &kb;
+        let bb = &self.inp * &cb;
+        let zero = vec![C64::new(0.0, 0.0); m2];
+        match quantity {
+            Quantity::Displacement { output, reference } => {
+                let o = |k: usize| {
+                    self.out[(*output, k)]
+                        - reference.map_or(C64::new(0.0, 0.0), |r| self.out[(r, k)])
+                };
+                Residues {
+                    p0: (0..m2).map(|k| o(k) * a[k]).collect(),
+                    p1: (0..m2).map(|k| o(k) * bb[k]).collect(),
+                    p2: zero,
+                }
+            }
+            Quantity::ApparentMass | Quantity::Impedance => {
+                // c_k + iω d_k: the base force per unit modal coordinate.
+                let c = self.out.transpose() * &kb;
+                let d = self.out.transpose() * &cb;
+                if rigid {
+                    let m = sys.mass_diagonal();
+                    let mr =
+                        DVector::from_fn(m.len(), |i, _| C64::new(m[i] * influence[(i, b)], 0.0));
+                    let e = &self.inp * mr;
+                    Residues {
+                        p0: (0..m2).map(|k| c[k] * e[k]).collect(),
+                        p1: (0..m2).map(|k| d[k] * e[k]).collect(),
+                        p2: zero,
+                    }
+                } else {
+                    Residues {
+                        p0: (0..m2).map(|k| c[k] * a[k]).collect(),
+                        p1: (0..m2).map(|k| c[k] * bb[k] + d[k] * a[k]).collect(),
+                        p2: (0..m2).map(|k| d[k] * bb[k]).collect(),
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Cost model of [`direct_is_cheaper`], in ns on one thread of the 2-core
+/// build machine (AVX-512), fitted to the 24-body chain and a 12-level
+/// ladder (half-bandwidths 1 and 2) and the 4-DoF seat model: a direct solve
+/// costs about `DIRECT_NS · n (b + 1)²` per frequency (measured 1.0–1.3 and
+/// 1.5–1.9 ns for b = 1 and 2), the modal sum about `MODAL_NS · n` (0.7–0.9
+/// ns where every frequency is trusted) and the decomposition about
+/// `PLAN_NS · (2n)³` (10–14 ns at n = 24, ~20 ns at n = 4).
+const DIRECT_NS: f64 = 1.3;
+const MODAL_NS: f64 = 0.8;
+const PLAN_NS: f64 = 12.0;
+
+/// Whether `count` frequencies of an `n`-DoF system of half-bandwidth `b`
+/// cost less by direct solves than by decomposing first and summing modal
+/// terms. The modal side leaves out its own direct fallbacks (the deep
+/// roll-off of long chains), so the estimate leans towards decomposing.
+fn direct_is_cheaper(n: usize, b: usize, count: usize) -> bool {
+    let (n, w) = (n as f64, (b.max(1) + 1) as f64);
+    let per_frequency = DIRECT_NS * n * w * w - MODAL_NS * n;
+    count as f64 * per_frequency < PLAN_NS * (2.0 * n).powi(3)
 }
 
 /// Numerator `p0 + iω p1 + (iω)² p2` of each modal term.
@@ -138,6 +289,8 @@ struct Job<'a> {
     quantity: &'a Quantity,
     rigid: bool,
     terms: Option<&'a ModalTerms>,
+    /// `cond₁(V)` of the decomposition the terms come from.
+    condition: f64,
     input: &'a str,
 }
 
@@ -152,94 +305,93 @@ enum Quantity {
 }
 
 impl FrequencyResponse {
-    /// Decomposes the system, choosing the modal method when the eigenvectors
-    /// are well conditioned and the direct method otherwise.
+    /// A planner that chooses per evaluation: it decomposes the system
+    /// (once, on the first evaluation that needs it) when the modal sum over
+    /// the grid asked is estimated cheaper than direct solves, and solves
+    /// directly otherwise (few frequencies, long narrow chains on grids too
+    /// small to pay for the decomposition). Both give the response to the
+    /// same tolerance (`1e-9`, tested).
     ///
     /// # Errors
     /// [`Error::Eigen`] when the stiffness matrix is not positive definite.
     /// A failing eigen solver does not fail: the planner falls back to direct.
     pub fn new(sys: &System) -> Result<FrequencyResponse> {
-        let influence = static_influence(sys)?;
-        let n = sys.n_dofs();
-        let state = BalancedState::new(sys);
-        let direct = FrequencyResponse {
-            sys: sys.clone(),
-            method: FrfMethod::Direct,
-            condition: f64::INFINITY,
-            lambdas: Vec::new(),
-            out: DMatrix::zeros(n, 0),
-            inp: DMatrix::zeros(0, n),
-            influence: influence.clone(),
-            band: OnceLock::new(),
-            lane_solves: true,
-        };
-        let Some(Diagonal {
-            lambdas,
-            v,
-            w,
-            inverse_residual,
-        }) = diagonalize(&state)
-        else {
-            return Ok(direct);
-        };
-        let condition = norm1(&v) * norm1(&w);
-        // V Λ W − A = (V Λ − A V) W + A (V W − I): the eigenpair residual
-        // (one pass over the columns) and the inverse's residual bound the
-        // reconstruction.
-        let a_norm = norm1_real(&state.a);
-        let reconstruction =
-            eigen_residual(&state.a, &v, &lambdas) * norm1(&w) / a_norm + inverse_residual;
-        if !(condition <= CONDITION_LIMIT && reconstruction <= RECONSTRUCTION_LIMIT) {
-            return Ok(FrequencyResponse {
-                condition,
-                ..direct
-            });
-        }
-        let m_inv_sqrt = &state.m_inv_sqrt;
-        let out = DMatrix::from_fn(n, 2 * n, |i, k| v[(i, k)] * (m_inv_sqrt[i] / state.scale));
-        let inp = DMatrix::from_fn(2 * n, n, |k, j| w[(k, n + j)] * m_inv_sqrt[j]);
         Ok(FrequencyResponse {
-            method: FrfMethod::Modal,
-            condition,
-            lambdas,
-            out,
-            inp,
-            ..direct
+            sys: sys.clone(),
+            influence: static_influence(sys)?,
+            choice: Choice::Cheaper,
+            plan: OnceLock::new(),
+            band: OnceLock::new(),
         })
     }
 
+    /// A planner that decomposes the system now and uses the modal sum for
+    /// every evaluation, whatever its size, when the eigenvectors are well
+    /// conditioned (direct solves otherwise, and at the frequencies where
+    /// the modal sum's rounding bound fails).
+    ///
+    /// # Errors
+    /// As [`FrequencyResponse::new`].
+    pub fn modal(sys: &System) -> Result<FrequencyResponse> {
+        let frf = FrequencyResponse {
+            choice: Choice::Modal,
+            ..FrequencyResponse::new(sys)?
+        };
+        frf.plan();
+        Ok(frf)
+    }
+
     /// A planner that always solves directly, one frequency at a time with
-    /// the scalar band elimination (the reference; the planner of
-    /// [`FrequencyResponse::new`] solves its direct frequencies several at a
-    /// time in vector lanes).
+    /// the scalar band elimination (the reference; the other planners solve
+    /// their direct frequencies several at a time in vector lanes).
     ///
     /// # Errors
     /// [`Error::Eigen`] when the stiffness matrix is not positive definite.
     pub fn direct(sys: &System) -> Result<FrequencyResponse> {
-        let n = sys.n_dofs();
         Ok(FrequencyResponse {
-            sys: sys.clone(),
-            method: FrfMethod::Direct,
-            condition: f64::INFINITY,
-            lambdas: Vec::new(),
-            out: DMatrix::zeros(n, 0),
-            inp: DMatrix::zeros(0, n),
-            influence: static_influence(sys)?,
-            band: OnceLock::new(),
-            lane_solves: false,
+            choice: Choice::Reference,
+            ..FrequencyResponse::new(sys)?
         })
     }
 
-    /// The method chosen.
+    /// The decomposition, made on first use.
+    fn plan(&self) -> &Plan {
+        self.plan.get_or_init(|| Plan::new(&self.sys))
+    }
+
+    fn band(&self) -> &BandSystem {
+        self.band.get_or_init(|| BandSystem::new(&self.sys))
+    }
+
+    /// The method of the decomposition: [`FrfMethod::Modal`] when the
+    /// eigenvectors are well conditioned, [`FrfMethod::Direct`] when they
+    /// are not, the eigen solver failed, or the planner is
+    /// [`FrequencyResponse::direct`]. Asking decomposes the system if it has
+    /// not been yet. A [`FrequencyResponse::new`] planner may still solve a
+    /// small grid directly when the method is modal.
     pub fn method(&self) -> FrfMethod {
-        self.method
+        match self.choice {
+            Choice::Reference => FrfMethod::Direct,
+            Choice::Cheaper | Choice::Modal => self.plan().method,
+        }
+    }
+
+    /// Whether the system has been decomposed: by an evaluation whose grid
+    /// paid for it, by [`FrequencyResponse::modal`], or by asking for
+    /// [`FrequencyResponse::method`] or the condition number. Until then every
+    /// frequency is solved directly.
+    pub fn is_decomposed(&self) -> bool {
+        self.plan.get().is_some()
     }
 
     /// Condition number estimate `‖V‖₁ ‖V⁻¹‖₁` of the unit-column eigenvector
-    /// matrix (infinite when the direct method was forced or the eigen solver
-    /// failed).
+    /// matrix (infinite for [`FrequencyResponse::direct`] or when the eigen
+    /// solver failed). Asking decomposes the system if it has not been yet.
     pub fn condition_number(&self) -> f64 {
-        self.condition
+        match self.choice {
+            Choice::Reference => f64::INFINITY,
+            Choice::Cheaper | Choice::Modal => self.plan().condition,
+        }
     }
 
     /// The system analysed.
@@ -332,18 +484,27 @@ impl FrequencyResponse {
     ) -> Result<Vec<C64>> {
         check_freqs(freqs_hz)?;
         let rigid = is_rigid(&self.sys, &self.influence, b);
-        let terms = match self.method {
-            FrfMethod::Modal => {
-                let r = self.residues(b, quantity, rigid);
-                Some(ModalTerms::new(&self.lambdas, &r.p0, &r.p1, &r.p2))
-            }
-            FrfMethod::Direct => None,
-        };
+        let plan = match self.choice {
+            Choice::Reference => None,
+            Choice::Modal => Some(self.plan()),
+            // A decomposition made already is used; otherwise it is made
+            // only when the grid pays for it.
+            Choice::Cheaper => self.plan.get().or_else(|| {
+                let (n, half) = (self.sys.n_dofs(), self.band().half_bandwidth());
+                (!direct_is_cheaper(n, half, freqs_hz.len())).then(|| self.plan())
+            }),
+        }
+        .filter(|p| p.method == FrfMethod::Modal);
+        let terms = plan.map(|p| {
+            let r = p.residues(&self.sys, &self.influence, b, quantity, rigid);
+            ModalTerms::new(&p.lambdas, &r.p0, &r.p1, &r.p2)
+        });
         let job = Job {
             b,
             quantity,
             rigid,
             terms: terms.as_ref(),
+            condition: plan.map_or(f64::INFINITY, |p| p.condition),
             input,
         };
         let per_freq = terms
@@ -388,6 +549,7 @@ impl FrequencyResponse {
             quantity,
             rigid,
             terms,
+            condition,
             input,
         } = *job;
         let mut lanes: Option<Lanes> = None;
@@ -412,7 +574,7 @@ impl FrequencyResponse {
                 Some(t) => t.evaluate_block(
                     block,
                     2.0 * PI,
-                    f64::EPSILON * self.condition,
+                    f64::EPSILON * condition,
                     CANCELLATION_LIMIT,
                     result,
                     &mut trust,
@@ -456,15 +618,15 @@ impl FrequencyResponse {
                 }
             }
             let mut solved = [None; BLOCK];
-            if count > 0 && !self.lane_solves {
-                let band = self.band.get_or_init(|| BandSystem::new(&self.sys));
+            if count > 0 && self.choice == Choice::Reference {
+                let band = self.band();
                 let work = work.get_or_insert_with(|| band.work());
                 for &i in &pending[..count] {
                     let (w, f) = (omegas[i], block[i]);
                     solved[i] = direct_value(&self.sys, band, work, b, quantity, w, f).ok();
                 }
             } else if count > 0 {
-                let band = self.band.get_or_init(|| BandSystem::new(&self.sys));
+                let band = self.band();
                 let lanes = lanes.get_or_insert_with(|| Lanes::new(&self.sys, band, b, quantity));
                 if let Some(readout) = lanes.readout.as_mut() {
                     for batch in pending[..count].chunks(READOUT_BATCH) {
@@ -567,52 +729,6 @@ impl FrequencyResponse {
                     r.iter().zip(m.iter()).map(|(ri, mi)| ri * ri * mi).sum(),
                     0.0,
                 ))
-            }
-        }
-    }
-
-    fn residues(&self, b: usize, quantity: &Quantity, rigid: bool) -> Residues {
-        let m2 = self.lambdas.len();
-        let kb = self.sys.input_stiffness.column(b).map(|x| C64::new(x, 0.0));
-        let cb = self.sys.input_damping.column(b).map(|x| C64::new(x, 0.0));
-        // Modal forcing per unit base displacement: a + iω b.
-        let a = &self.inp * &kb;
-        let bb = &self.inp * &cb;
-        let zero = vec![C64::new(0.0, 0.0); m2];
-        match quantity {
-            Quantity::Displacement { output, reference } => {
-                let o = |k: usize| {
-                    self.out[(*output, k)]
-                        - reference.map_or(C64::new(0.0, 0.0), |r| self.out[(r, k)])
-                };
-                Residues {
-                    p0: (0..m2).map(|k| o(k) * a[k]).collect(),
-                    p1: (0..m2).map(|k| o(k) * bb[k]).collect(),
-                    p2: zero,
-                }
-            }
-            Quantity::ApparentMass | Quantity::Impedance => {
-                // c_k + iω d_k: the base force per unit modal coordinate.
-                let c = self.out.transpose() * &kb;
-                let d = self.out.transpose() * &cb;
-                if rigid {
-                    let m = self.sys.mass_diagonal();
-                    let mr = DVector::from_fn(m.len(), |i, _| {
-                        C64::new(m[i] * self.influence[(i, b)], 0.0)
-                    });
-                    let e = &self.inp * mr;
-                    Residues {
-                        p0: (0..m2).map(|k| c[k] * e[k]).collect(),
-                        p1: (0..m2).map(|k| d[k] * e[k]).collect(),
-                        p2: zero,
-                    }
-                } else {
-                    Residues {
-                        p0: (0..m2).map(|k| c[k] * a[k]).collect(),
-                        p1: (0..m2).map(|k| c[k] * bb[k] + d[k] * a[k]).collect(),
-                        p2: (0..m2).map(|k| d[k] * bb[k]).collect(),
-                    }
-                }
             }
         }
     }
@@ -771,4 +887,76 @@ pub fn direct_apparent_mass(sys: &System, input: &str, freqs_hz: &[f64]) -> Resu
 /// As [`FrequencyResponse::apparent_mass`].
 pub fn direct_impedance(sys: &System, input: &str, freqs_hz: &[f64]) -> Result<Vec<C64>> {
     FrequencyResponse::direct(sys)?.impedance(input, freqs_hz)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wbv_mdof::{Base, Body, Dof, Element, Model};
+
+    /// A chain of `n` bodies on the seat.
+    fn chain(n: usize) -> System {
+        let mut m = Model::new("chain");
+        m.bases.push(Base::new("seat"));
+        for i in 0..n {
+            let below = if i == 0 {
+                "seat".to_string()
+            } else {
+                format!("b{}", i - 1)
+            };
+            m.bodies
+                .push(Body::new(&format!("b{i}"), 2.0 + (i % 5) as f64, &[Dof::Z]));
+            m.elements.push(Element::new(
+                &format!("k{i}"),
+                format!("b{i}").as_str(),
+                below.as_str(),
+                4.0e4,
+                150.0,
+            ));
+        }
+        m.assemble().unwrap()
+    }
+
+    fn grid(count: usize) -> Vec<f64> {
+        (0..count)
+            .map(|i| 0.1 + 49.9 * i as f64 / count as f64)
+            .collect()
+    }
+
+    /// The planner decomposes only for grids that pay for it: the 24-body
+    /// chain's 10 000 benchmark frequencies are solved directly, 20 000 are
+    /// not; the 4-body chain decomposes for 10 000 but not for 100. Once
+    /// made, the decomposition serves every later grid, and asking for the
+    /// method makes it.
+    #[test]
+    fn decomposes_only_when_the_grid_pays_for_it() {
+        for (n, count, decomposes) in [
+            (24, 10_000, false),
+            (24, 20_000, true),
+            (4, 10_000, true),
+            (4, 100, false),
+        ] {
+            let sys = chain(n);
+            let frf = FrequencyResponse::new(&sys).unwrap();
+            frf.transmissibility("seat", &format!("b{}.z", n - 1), &grid(count))
+                .unwrap();
+            assert_eq!(
+                frf.plan.get().is_some(),
+                decomposes,
+                "n = {n}, {count} frequencies"
+            );
+        }
+        let frf = FrequencyResponse::new(&chain(24)).unwrap();
+        assert_eq!(frf.method(), FrfMethod::Modal);
+        assert!(frf.is_decomposed());
+        let modal = FrequencyResponse::modal(&chain(24)).unwrap();
+        assert!(modal.is_decomposed());
+        assert!(
+            FrequencyResponse::direct(&chain(24))
+                .unwrap()
+                .plan
+                .get()
+                .is_none()
+        );
+    }
 }

@@ -46,7 +46,7 @@ fn repeated_natural_frequencies_give_orthonormal_modes() {
     let resid = &sys.stiffness * phi - w2 * &sys.mass * phi;
     assert!(resid.amax() < 1e-9 * sys.stiffness.amax());
     // The modal-sum response still equals the direct solve.
-    let frf = FrequencyResponse::new(&sys).unwrap();
+    let frf = FrequencyResponse::modal(&sys).unwrap();
     let freqs: Vec<f64> = (1..200).map(|i| 0.05 * i as f64).collect();
     let modal = frf.transmissibility("seat", "left.z", &freqs).unwrap();
     let direct = direct_transmissibility(&sys, "seat", "left.z", &freqs).unwrap();

@@ -20,10 +20,25 @@ fn max_rel(a: &[Complex<f64>], b: &[Complex<f64>]) -> f64 {
 #[test]
 fn sdof_transmissibility_matches_closed_form() {
     let (m, k, c) = (80.0, 8.0e4, 1.2e3);
-    let frf = FrequencyResponse::new(&sdof(m, k, c).assemble().unwrap()).unwrap();
-    assert_eq!(frf.method(), FrfMethod::Modal);
+    let sys = sdof(m, k, c).assemble().unwrap();
+    let modal = FrequencyResponse::modal(&sys).unwrap();
+    assert_eq!(modal.method(), FrfMethod::Modal);
     let freqs = log_grid(0.1, 100.0, 2001);
-    let t = frf.transmissibility("seat", "mass.z", &freqs).unwrap();
+    for frf in [modal, FrequencyResponse::new(&sys).unwrap()] {
+        sdof_transmissibility_against_closed_form(&frf, m, k, c, &freqs);
+        // A few frequencies, which the cheaper planner solves directly.
+        sdof_transmissibility_against_closed_form(&frf, m, k, c, &freqs[..7]);
+    }
+}
+
+fn sdof_transmissibility_against_closed_form(
+    frf: &FrequencyResponse,
+    m: f64,
+    k: f64,
+    c: f64,
+    freqs: &[f64],
+) {
+    let t = frf.transmissibility("seat", "mass.z", freqs).unwrap();
     let wn = (k / m).sqrt();
     let zeta = c / (2.0 * (k * m).sqrt());
     for (f, t) in freqs.iter().zip(&t) {
@@ -62,7 +77,7 @@ fn sdof_apparent_mass_and_impedance_match_closed_form() {
 #[test]
 fn wei_model_modal_sum_equals_direct_solve() {
     let sys = wei_2000().assemble().unwrap();
-    let frf = FrequencyResponse::new(&sys).unwrap();
+    let frf = FrequencyResponse::modal(&sys).unwrap();
     assert_eq!(frf.method(), FrfMethod::Modal);
     let freqs = log_grid(0.1, 100.0, 500);
     for out in ["upper_body.z", "m2.z", "pelvis.z"] {
@@ -87,7 +102,13 @@ fn wei_model_modal_sum_equals_direct_solve() {
 /// Checks every response of a system against the direct solve and the f → 0
 /// limits (T → 1 for a rigid carrier, apparent mass → supported mass).
 fn check_against_direct(name: &str, sys: &System, freqs: &[f64]) {
-    let frf = FrequencyResponse::new(sys).unwrap();
+    // The planner that decomposes only when the grid pays for it, and the
+    // one that always decomposes.
+    check_planner_against_direct(name, sys, freqs, &FrequencyResponse::new(sys).unwrap());
+    check_planner_against_direct(name, sys, freqs, &FrequencyResponse::modal(sys).unwrap());
+}
+
+fn check_planner_against_direct(name: &str, sys: &System, freqs: &[f64], frf: &FrequencyResponse) {
     for input in &sys.base_labels {
         for out in &sys.dof_labels {
             let a = frf.transmissibility(input, out, freqs).unwrap();
@@ -217,6 +238,46 @@ fn repeated_modes_and_unsymmetric_damping_match_direct_solve() {
             max_rel(&a, &b) < 1e-9,
             "unsymmetric {out}: {:e}",
             max_rel(&a, &b)
+        );
+    }
+}
+
+/// The planner that decomposes only when the grid pays for it gives the
+/// decomposition's and the direct solve's values on both sides of its
+/// choice: the 24-body chain on 50 frequencies (solved directly) and on
+/// 20 000 (decomposed), and a small grid after the large one (which reuses
+/// the decomposition).
+#[test]
+fn cheaper_planner_equals_modal_and_direct_either_way() {
+    let sys = chain(24).assemble().unwrap();
+    let (input, output) = ("seat", "b23.z");
+    let cheaper = FrequencyResponse::new(&sys).unwrap();
+    let modal = FrequencyResponse::modal(&sys).unwrap();
+    let large = log_grid(0.1, 60.0, 20_000);
+    let small = log_grid(0.5, 40.0, 50);
+    for freqs in [&small, &large, &small] {
+        let a = cheaper.transmissibility(input, output, freqs).unwrap();
+        let b = modal.transmissibility(input, output, freqs).unwrap();
+        let c = direct_transmissibility(&sys, input, output, freqs).unwrap();
+        assert!(
+            max_rel(&a, &c) < 1e-9,
+            "{}: {}",
+            freqs.len(),
+            max_rel(&a, &c)
+        );
+        assert!(
+            max_rel(&b, &c) < 1e-9,
+            "{}: {}",
+            freqs.len(),
+            max_rel(&b, &c)
+        );
+        let a = cheaper.apparent_mass(input, freqs).unwrap();
+        let c = direct_apparent_mass(&sys, input, freqs).unwrap();
+        assert!(
+            max_rel(&a, &c) < 1e-9,
+            "{}: {}",
+            freqs.len(),
+            max_rel(&a, &c)
         );
     }
 }
