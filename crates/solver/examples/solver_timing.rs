@@ -97,11 +97,15 @@ fn main() {
         let (t, (_, route)) = best(5, || {
             let frf = FrequencyResponse::new(&sys).expect("plan");
             let t = frf.transmissibility("seat", output, &freqs).expect("frf");
-            // What the timed call did: decomposed, or solved directly.
-            let route = match (frf.is_decomposed(), frf.method()) {
-                (false, _) => "direct solves",
-                (true, FrfMethod::Modal) => "modal sum",
-                (true, _) => "decomposed, then direct solves",
+            // What the timed call did: decomposed, or solved directly
+            // (`method` is asked only once the decomposition exists, since
+            // asking makes it).
+            let route = if !frf.is_decomposed() {
+                "direct solves"
+            } else if frf.method() == FrfMethod::Modal {
+                "modal sum"
+            } else {
+                "decomposed, then direct solves"
             };
             (t, route)
         });

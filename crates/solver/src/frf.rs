@@ -490,8 +490,11 @@ impl FrequencyResponse {
             // A decomposition made already is used; otherwise it is made
             // only when the grid pays for it.
             Choice::Cheaper => self.plan.get().or_else(|| {
-                let (n, half) = (self.sys.n_dofs(), self.band().half_bandwidth());
-                (!direct_is_cheaper(n, half, freqs_hz.len())).then(|| self.plan())
+                // The band is built (and its width known) only when the
+                // narrowest band would be cheaper to solve.
+                let cheaper = |b| direct_is_cheaper(self.sys.n_dofs(), b, freqs_hz.len());
+                let direct = cheaper(1) && cheaper(self.band().half_bandwidth());
+                (!direct).then(|| self.plan())
             }),
         }
         .filter(|p| p.method == FrfMethod::Modal);
