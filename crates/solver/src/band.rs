@@ -993,15 +993,36 @@ fn eliminate<S: pulp::Simd, const B: usize, const R: usize, const W: usize, cons
         let mut w0: Window<S, R, W> = window_at(simd, tables, n, omegas, 0);
         let mut w1: Window<S, R, W> = window_at(simd, tables, n, omegas, 1);
         for k in 0..n {
-            step(simd, tables, &mut w0, n, k, pivot_row(store, k, lo, (0, V), slots));
-            step(simd, tables, &mut w1, n, k, pivot_row(store, k, lo, (1, V), slots));
+            step(
+                simd,
+                tables,
+                &mut w0,
+                n,
+                k,
+                pivot_row(store, k, lo, (0, V), slots),
+            );
+            step(
+                simd,
+                tables,
+                &mut w1,
+                n,
+                k,
+                pivot_row(store, k, lo, (1, V), slots),
+            );
         }
         finish(simd, tables, n, &mut out, store, (&w0, 0, V));
         finish(simd, tables, n, &mut out, store, (&w1, 1, V));
     } else {
         let mut w0: Window<S, R, W> = window_at(simd, tables, n, omegas, 0);
         for k in 0..n {
-            step(simd, tables, &mut w0, n, k, pivot_row(store, k, lo, (0, V), slots));
+            step(
+                simd,
+                tables,
+                &mut w0,
+                n,
+                k,
+                pivot_row(store, k, lo, (0, V), slots),
+            );
         }
         finish(simd, tables, n, &mut out, store, (&w0, 0, V));
     }

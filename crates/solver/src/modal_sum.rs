@@ -444,39 +444,21 @@ impl ModalTerms {
             freqs.len() <= BLOCK && sums.len() == freqs.len(),
             "at most {BLOCK} frequencies per block, one sum each"
         );
-        let BlockScratch {
-            errors,
-            errors_key,
-            re,
-            im,
-            good,
-            near,
-            tf_re,
-            tf_im,
-            tf_good,
-        } = scratch;
         // The error polynomials depend on the terms and ε·cond only: formed
         // on the first block of these terms.
         let key = (self.id, eps_cond.to_bits());
-        if *errors_key != Some(key) {
-            errors.clear();
-            errors.extend(self.terms.iter().map(|t| ErrorTerm {
+        if scratch.errors_key != Some(key) {
+            scratch.errors.clear();
+            scratch.errors.extend(self.terms.iter().map(|t| ErrorTerm {
                 coefficients: t.error_polynomial(eps_cond),
             }));
-            *errors_key = Some(key);
+            scratch.errors_key = Some(key);
         }
         BlockSums {
             terms: &self.terms,
             pairs: self.pairs,
             reals: self.reals,
-            errors,
-            re,
-            im,
-            good,
-            near,
-            tf_re,
-            tf_im,
-            tf_good,
+            scratch,
             rational: self.rational.as_ref(),
             freqs,
             to_omega,
@@ -572,8 +554,6 @@ struct BlockSums<'a> {
     terms: &'a [Term],
     pairs: usize,
     reals: usize,
-    /// Each term's error polynomial.
-    errors: &'a [ErrorTerm],
     freqs: &'a [f64],
     to_omega: f64,
     /// The block's highest frequency (rad/s).
@@ -591,14 +571,9 @@ struct BlockSums<'a> {
     resonant: bool,
     sums: &'a mut [C64],
     trust: &'a mut [Trust; BLOCK],
-    /// The block's values and verdicts before they are written out.
-    re: &'a mut [f64; BLOCK],
-    im: &'a mut [f64; BLOCK],
-    good: &'a mut [f64; BLOCK],
-    near: &'a mut [f64; BLOCK],
-    tf_re: &'a mut [f64; BLOCK],
-    tf_im: &'a mut [f64; BLOCK],
-    tf_good: &'a mut [f64; BLOCK],
+    /// Each term's error polynomial, and the block's values and verdicts
+    /// before they are written out.
+    scratch: &'a mut BlockScratch,
     /// The rational route, tried first when there is one.
     rational: Option<&'a Rational>,
 }
@@ -639,8 +614,8 @@ impl BlockSums<'_> {
         let len = self.freqs.len();
         let mut every = true;
         for l in 0..len {
-            if self.tf_good[l] > 0.5 {
-                self.sums[l] = C64::new(self.tf_re[l], self.tf_im[l]);
+            if self.scratch.tf_good[l] > 0.5 {
+                self.sums[l] = C64::new(self.scratch.tf_re[l], self.scratch.tf_im[l]);
                 self.trust[l] = Trust::Value;
             }
             every &= self.trust[l] == Trust::Value;
@@ -669,8 +644,8 @@ fn rational_block<S: pulp::Simd>(simd: S, r: &Rational, op: &mut BlockSums<'_>) 
     for ((v, re), im) in op
         .sums
         .iter()
-        .zip(&mut op.tf_re[..len])
-        .zip(&mut op.tf_im[..len])
+        .zip(&mut op.scratch.tf_re[..len])
+        .zip(&mut op.scratch.tf_im[..len])
     {
         (*re, *im) = (v.re, v.im);
     }
@@ -697,7 +672,7 @@ fn rational_block_with<S: pulp::Simd, const MAGNITUDES: bool>(
     let nh = full.len() * lanes;
     let mut every = one;
     {
-        let (good_h, _) = S::as_mut_simd_f64s(&mut op.tf_good[..nh]);
+        let (good_h, _) = S::as_mut_simd_f64s(&mut op.scratch.tf_good[..nh]);
         // Several vectors at a time (four with AVX-512's 32 registers, two
         // otherwise), so that their dependency chains overlap and two share
         // a division; the rest one at a time.
@@ -739,7 +714,7 @@ fn rational_block_with<S: pulp::Simd, const MAGNITUDES: bool>(
         let g = simd.select_f64s(simd.or_m64s(ok, missing), one, zero);
         every = simd.min_f64s(every, g);
         store_complex::<S>(&mut op.sums[nh..len], hr, hi);
-        simd.partial_store_f64s(&mut op.tf_good[nh..len], g);
+        simd.partial_store_f64s(&mut op.scratch.tf_good[nh..len], g);
     }
     if simd.reduce_min_f64s(every) <= 0.5 {
         return false;
@@ -801,7 +776,7 @@ impl BlockSums<'_> {
         let block_error: f64 = self
             .terms
             .iter()
-            .zip(self.errors.iter())
+            .zip(self.scratch.errors.iter())
             .map(|(t, e)| {
                 let [c0, c1, c2, c3] = e.coefficients;
                 let e_max = ((c3 * w_max + c2) * w_max + c1) * w_max + c0;
@@ -850,20 +825,27 @@ fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool, const ERR: b
         terms,
         pairs,
         reals,
-        errors,
         freqs,
         to_omega,
         scale,
         block_bound,
         limit2,
+        ref mut scratch,
         ..
     } = *op;
+    let BlockScratch {
+        errors,
+        re,
+        im,
+        good,
+        near,
+        ..
+    } = &mut **scratch;
     let lanes = S::F64_LANES;
     assert!(lanes <= MAX_LANES, "{lanes} lanes");
     let one = simd.splat_f64s(1.0);
     let zero = simd.splat_f64s(0.0);
     let iota = simd.partial_load_f64s(&IOTA[..lanes]);
-    let (re, im, good, near) = (&mut *op.re, &mut *op.im, &mut *op.good, &mut *op.near);
     let mut every = one;
     let to_w = simd.splat_f64s(to_omega);
     let (full, tail) = S::as_simd_f64s(freqs);
@@ -1324,7 +1306,10 @@ mod tests {
             let sums = &mut sums[..w.len()];
             let mut op = terms.block_op(w, 1.0, 1e-16, 1e-11, sums, &mut trust, &mut scratch);
             pulp::WithSimd::with_simd(Op(r, &mut op), simd);
-            count += op.tf_good[..w.len()].iter().filter(|&&g| g > 0.5).count();
+            count += op.scratch.tf_good[..w.len()]
+                .iter()
+                .filter(|&&g| g > 0.5)
+                .count();
         }
         Some(count)
     }
