@@ -45,12 +45,21 @@ fuzz_target!(|bytes: &[u8]| {
         }
     }
     let Ok(sys) = m.assemble() else { return };
-    let Ok(frf) = wbv_solver::FrequencyResponse::new(&sys) else { return };
+    // Five frequencies: the planner of `new` solves them directly (the
+    // lane readout); `modal` decomposes (the modal sum and its fallbacks).
     let freqs = [0.0, 0.1, 1.0, 5.0, 50.0];
     let out = format!("b{}.z", n - 1);
-    if let Ok(t) = frf.transmissibility("seat", &out, &freqs) {
-        for v in t {
-            assert!(!v.re.is_nan() && !v.im.is_nan(), "NaN transmissibility for {}", m.to_json());
+    for planner in [wbv_solver::FrequencyResponse::new, wbv_solver::FrequencyResponse::modal] {
+        let Ok(frf) = planner(&sys) else { return };
+        if let Ok(t) = frf.transmissibility("seat", &out, &freqs) {
+            for v in t {
+                assert!(!v.re.is_nan() && !v.im.is_nan(), "NaN transmissibility for {}", m.to_json());
+            }
+        }
+        if let Ok(a) = frf.apparent_mass("seat", &freqs) {
+            for v in a {
+                assert!(!v.re.is_nan() && !v.im.is_nan(), "NaN apparent mass for {}", m.to_json());
+            }
         }
     }
 });

@@ -504,10 +504,11 @@ fn solve_vector<S: pulp::Simd>(
     good
 }
 
-/// Vectors of frequencies the readout elimination keeps in flight. One
-/// vector's elimination is a chain of dependent steps (each pivot waits on
-/// the division of the step before), so several chains side by side keep the
-/// arithmetic units busy.
+/// Vectors of frequencies the readout elimination keeps in flight, one
+/// dependency chain of steps each (every pivot waits on the division of the
+/// step before). One, two and three vectors ran within this machine's noise
+/// of each other on the 24-body chain (650–950 µs for 10 000 frequencies on
+/// two threads); four spill the windows out of the registers.
 const INTERLEAVE: usize = 2;
 
 /// Frequencies one [`BandSystem::solve_readout`] call takes at most.
@@ -588,6 +589,8 @@ impl BandSystem {
         }
         let [k, m, c] = rows;
         let by_elimination = |v: &[f64]| (0..n).map(|e| v[self.perm[new_of(e)]]).collect();
+        // Pivot rows `lo..n` of every vector in flight, at the widest
+        // vector ([`LANE_BATCH`] lanes).
         let store_len = (n - lo) * INTERLEAVE * (2 * kwidth + 2) * LANE_BATCH;
         Some(Readout {
             kb_width: kw,
@@ -604,10 +607,12 @@ impl BandSystem {
     }
 
     /// The readout at up to [`READOUT_BATCH`] frequencies `omegas`:
-    /// `out[l]` for `omegas[l]`, and `ok[l]` false where a pivot vanished or
-    /// the value is not finite (an undamped resonance). The same
-    /// elimination with partial pivoting as [`BandSystem::solve`], one
-    /// frequency per vector lane, row interchanges chosen per lane.
+    /// `out[l]` for `omegas[l]`, and `ok[l]` false where a pivot vanished,
+    /// its square overflowed or the value is not finite (an undamped
+    /// resonance). Band elimination with partial pivoting as in
+    /// [`BandSystem::solve`] (in the band's order or its reverse, as the
+    /// readout chose), one frequency per vector lane, row interchanges
+    /// chosen per lane, only the active rows kept.
     pub(crate) fn solve_readout(
         &self,
         readout: &mut Readout,
