@@ -1037,6 +1037,7 @@ fn eliminate<S: pulp::Simd, const B: usize, const R: usize, const W: usize, cons
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_models::chain;
     use wbv_mdof::{Base, Body, Dof, Element, Model};
 
     /// A branched tree numbered so that the natural order has a wide band.
@@ -1184,26 +1185,7 @@ mod tests {
     /// between the lanes of one batch.
     #[test]
     fn lane_solve_equals_single_solve_on_every_instruction_set() {
-        let mut chain = Model::new("chain");
-        chain.bases.push(Base::new("seat"));
-        for i in 0..12 {
-            chain
-                .bodies
-                .push(Body::new(&format!("c{i}"), 2.0 + (i % 3) as f64, &[Dof::Z]));
-            let to = if i == 0 {
-                "seat".to_string()
-            } else {
-                format!("c{}", i - 1)
-            };
-            chain.elements.push(Element::new(
-                &format!("k{i}"),
-                format!("c{i}").as_str(),
-                to.as_str(),
-                1.0e4 * (1.0 + 0.3 * i as f64),
-                20.0,
-            ));
-        }
-        for sys in [tree(), chain.assemble().unwrap()] {
+        for sys in [tree(), chain(12)] {
             let n = sys.n_dofs();
             let band = BandSystem::new(&sys);
             let omegas: Vec<f64> = (0..37)
@@ -1241,29 +1223,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    /// A chain of `n` bodies on the seat (half-bandwidth 1).
-    fn chain(n: usize) -> System {
-        let mut m = Model::new("chain");
-        m.bases.push(Base::new("seat"));
-        for i in 0..n {
-            m.bodies
-                .push(Body::new(&format!("c{i}"), 2.0 + (i % 3) as f64, &[Dof::Z]));
-            let to = if i == 0 {
-                "seat".to_string()
-            } else {
-                format!("c{}", i - 1)
-            };
-            m.elements.push(Element::new(
-                &format!("k{i}"),
-                format!("c{i}").as_str(),
-                to.as_str(),
-                1.0e4 * (1.0 + 0.3 * i as f64),
-                20.0 + 5.0 * (i % 4) as f64,
-            ));
-        }
-        m.assemble().unwrap()
     }
 
     /// Two chains of `n` bodies side by side, joined by a rung at every

@@ -895,30 +895,7 @@ pub fn direct_impedance(sys: &System, input: &str, freqs_hz: &[f64]) -> Result<V
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wbv_mdof::{Base, Body, Dof, Element, Model};
-
-    /// A chain of `n` bodies on the seat.
-    fn chain(n: usize) -> System {
-        let mut m = Model::new("chain");
-        m.bases.push(Base::new("seat"));
-        for i in 0..n {
-            let below = if i == 0 {
-                "seat".to_string()
-            } else {
-                format!("b{}", i - 1)
-            };
-            m.bodies
-                .push(Body::new(&format!("b{i}"), 2.0 + (i % 5) as f64, &[Dof::Z]));
-            m.elements.push(Element::new(
-                &format!("k{i}"),
-                format!("b{i}").as_str(),
-                below.as_str(),
-                4.0e4,
-                150.0,
-            ));
-        }
-        m.assemble().unwrap()
-    }
+    use crate::test_models::chain;
 
     fn grid(count: usize) -> Vec<f64> {
         (0..count)
@@ -941,7 +918,7 @@ mod tests {
         ] {
             let sys = chain(n);
             let frf = FrequencyResponse::new(&sys).unwrap();
-            frf.transmissibility("seat", &format!("b{}.z", n - 1), &grid(count))
+            frf.transmissibility("seat", &format!("c{}.z", n - 1), &grid(count))
                 .unwrap();
             assert_eq!(
                 frf.plan.get().is_some(),

@@ -72,6 +72,8 @@ mod modes;
 mod peak;
 mod rational;
 mod state;
+#[cfg(test)]
+mod test_models;
 mod time;
 mod welch;
 

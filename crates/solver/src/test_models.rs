@@ -1,0 +1,28 @@
+//! Models shared by the crate's unit tests.
+
+use wbv_mdof::{Base, Body, Dof, Element, Model, System};
+
+/// A chain of `n` bodies on a seat (half-bandwidth 1): body `c{i}` of mass
+/// `2 + i mod 3` kg, joined to the one below by `k = 1e4 (1 + 0.3 i)` N/m and
+/// `c = 20 + 5 (i mod 4)` N·s/m.
+pub(crate) fn chain(n: usize) -> System {
+    let mut m = Model::new("chain");
+    m.bases.push(Base::new("seat"));
+    for i in 0..n {
+        m.bodies
+            .push(Body::new(&format!("c{i}"), 2.0 + (i % 3) as f64, &[Dof::Z]));
+        let to = if i == 0 {
+            "seat".to_string()
+        } else {
+            format!("c{}", i - 1)
+        };
+        m.elements.push(Element::new(
+            &format!("k{i}"),
+            format!("c{i}").as_str(),
+            to.as_str(),
+            1.0e4 * (1.0 + 0.3 * i as f64),
+            20.0 + 5.0 * (i % 4) as f64,
+        ));
+    }
+    m.assemble().unwrap()
+}
