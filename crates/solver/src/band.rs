@@ -379,6 +379,26 @@ fn cmul<S: pulp::Simd>(
     )
 }
 
+/// `re² + im²`.
+#[inline(always)]
+fn norm2<S: pulp::Simd>(simd: S, re: S::f64s, im: S::f64s) -> S::f64s {
+    simd.mul_add_f64s(re, re, simd.mul_f64s(im, im))
+}
+
+/// `o − l u` for complex `o`, `l`, `u`, in four fused multiply-adds.
+#[inline(always)]
+fn sub_product<S: pulp::Simd>(
+    simd: S,
+    (or, oi): (S::f64s, S::f64s),
+    (lr, li): (S::f64s, S::f64s),
+    (ur, ui): (S::f64s, S::f64s),
+) -> (S::f64s, S::f64s) {
+    (
+        simd.mul_add_f64s(li, ui, simd.negate_mul_add_f64s(lr, ur, or)),
+        simd.negate_mul_add_f64s(li, ur, simd.negate_mul_add_f64s(lr, ui, oi)),
+    )
+}
+
 /// One vector of frequencies `w` through the band elimination of
 /// [`BandSystem::solve`]; the solution (reordered DoFs) is left in
 /// `work.xr`, `work.xi`. Returns the lanes whose pivots and results are
@@ -611,7 +631,9 @@ impl BandSystem {
     /// its square overflowed or the value is not finite (an undamped
     /// resonance). Band elimination with partial pivoting as in
     /// [`BandSystem::solve`] (in the band's order or its reverse, as the
-    /// readout chose), one frequency per vector lane, row interchanges
+    /// readout chose; pivots chosen by squared modulus, whose winner is the
+    /// `|p|²` the reciprocal needs, where the one-frequency solve compares
+    /// `|re| + |im|`), one frequency per vector lane, row interchanges
     /// chosen per lane, only the active rows kept.
     pub(crate) fn solve_readout(
         &self,
@@ -815,9 +837,10 @@ fn step<S: pulp::Simd, const R: usize, const W: usize>(
 ) {
     let zero = simd.splat_f64s(0.0);
     let Window { ar, ai, xr, xi, .. } = win;
-    let mut best = l1(simd, ar[0][0], ai[0][0]);
+    // Pivot sizes as squared moduli: the winner's is then `|p|²` itself.
+    let mut best = norm2(simd, ar[0][0], ai[0][0]);
     for r in 1..R {
-        let cand = l1(simd, ar[r][0], ai[r][0]);
+        let cand = norm2(simd, ar[r][0], ai[r][0]);
         let swap = simd.greater_than_f64s(cand, best);
         best = simd.select_f64s(swap, cand, best);
         for j in 0..W {
@@ -836,26 +859,22 @@ fn step<S: pulp::Simd, const R: usize, const W: usize>(
         xi[r] = simd.select_f64s(swap, u, l);
     }
     let (pr, pi) = (ar[0][0], ai[0][0]);
-    let scale = simd.div_f64s(
-        simd.splat_f64s(1.0),
-        simd.mul_add_f64s(pr, pr, simd.mul_f64s(pi, pi)),
-    );
+    let scale = simd.div_f64s(simd.splat_f64s(1.0), best);
     win.least_scale = simd.min_f64s(win.least_scale, scale);
+    for r in 1..R {
+        // l = a_r0 p̄ / |p|²; row r − l row 0 in fused multiply-adds.
+        let (tr, ti) = cmul(simd, (ar[r][0], ai[r][0]), (pr, simd.neg_f64s(pi)));
+        let (lr, li) = (simd.mul_f64s(tr, scale), simd.mul_f64s(ti, scale));
+        for j in 1..W {
+            (ar[r][j], ai[r][j]) =
+                sub_product(simd, (ar[r][j], ai[r][j]), (lr, li), (ar[0][j], ai[0][j]));
+        }
+        (xr[r], xi[r]) = sub_product(simd, (xr[r], xi[r]), (lr, li), (xr[0], xi[0]));
+    }
     let inv = (
         simd.mul_f64s(pr, scale),
         simd.neg_f64s(simd.mul_f64s(pi, scale)),
     );
-    for r in 1..R {
-        let l = cmul(simd, (ar[r][0], ai[r][0]), inv);
-        for j in 1..W {
-            let (ur, ui) = cmul(simd, l, (ar[0][j], ai[0][j]));
-            ar[r][j] = simd.sub_f64s(ar[r][j], ur);
-            ai[r][j] = simd.sub_f64s(ai[r][j], ui);
-        }
-        let (ur, ui) = cmul(simd, l, (xr[0], xi[0]));
-        xr[r] = simd.sub_f64s(xr[r], ur);
-        xi[r] = simd.sub_f64s(xi[r], ui);
-    }
     if let Some(row) = row {
         for j in 1..W {
             row[j - 1] = ar[0][j];
