@@ -360,6 +360,16 @@ impl pulp::WithSimd for LaneSolve<'_> {
     }
 }
 
+/// The pair `(a, b)` interchanged in the lanes of `swap`.
+#[inline(always)]
+fn swapped<S: pulp::Simd>(
+    simd: S,
+    swap: S::m64s,
+    (a, b): (S::f64s, S::f64s),
+) -> (S::f64s, S::f64s) {
+    (simd.select_f64s(swap, b, a), simd.select_f64s(swap, a, b))
+}
+
 /// `|re| + |im|`, the pivot size of [`BandSystem::solve`].
 #[inline(always)]
 fn l1<S: pulp::Simd>(simd: S, re: S::f64s, im: S::f64s) -> S::f64s {
@@ -459,19 +469,11 @@ fn solve_vector<S: pulp::Simd>(
             let swap = simd.greater_than_f64s(v, best);
             best = simd.select_f64s(swap, v, best);
             for j in 0..=span {
-                let (u, l) = (ar[pk + j], ar[q + j]);
-                ar[pk + j] = simd.select_f64s(swap, l, u);
-                ar[q + j] = simd.select_f64s(swap, u, l);
-                let (u, l) = (ai[pk + j], ai[q + j]);
-                ai[pk + j] = simd.select_f64s(swap, l, u);
-                ai[q + j] = simd.select_f64s(swap, u, l);
+                (ar[pk + j], ar[q + j]) = swapped(simd, swap, (ar[pk + j], ar[q + j]));
+                (ai[pk + j], ai[q + j]) = swapped(simd, swap, (ai[pk + j], ai[q + j]));
             }
-            let (u, l) = (xr[k], xr[k + r]);
-            xr[k] = simd.select_f64s(swap, l, u);
-            xr[k + r] = simd.select_f64s(swap, u, l);
-            let (u, l) = (xi[k], xi[k + r]);
-            xi[k] = simd.select_f64s(swap, l, u);
-            xi[k + r] = simd.select_f64s(swap, u, l);
+            (xr[k], xr[k + r]) = swapped(simd, swap, (xr[k], xr[k + r]));
+            (xi[k], xi[k + r]) = swapped(simd, swap, (xi[k], xi[k + r]));
         }
         // A zero, infinite or NaN pivot fails its lane.
         good = simd.and_m64s(
@@ -844,19 +846,11 @@ fn step<S: pulp::Simd, const R: usize, const W: usize>(
         let swap = simd.greater_than_f64s(cand, best);
         best = simd.select_f64s(swap, cand, best);
         for j in 0..W {
-            let (u, l) = (ar[0][j], ar[r][j]);
-            ar[0][j] = simd.select_f64s(swap, l, u);
-            ar[r][j] = simd.select_f64s(swap, u, l);
-            let (u, l) = (ai[0][j], ai[r][j]);
-            ai[0][j] = simd.select_f64s(swap, l, u);
-            ai[r][j] = simd.select_f64s(swap, u, l);
+            (ar[0][j], ar[r][j]) = swapped(simd, swap, (ar[0][j], ar[r][j]));
+            (ai[0][j], ai[r][j]) = swapped(simd, swap, (ai[0][j], ai[r][j]));
         }
-        let (u, l) = (xr[0], xr[r]);
-        xr[0] = simd.select_f64s(swap, l, u);
-        xr[r] = simd.select_f64s(swap, u, l);
-        let (u, l) = (xi[0], xi[r]);
-        xi[0] = simd.select_f64s(swap, l, u);
-        xi[r] = simd.select_f64s(swap, u, l);
+        (xr[0], xr[r]) = swapped(simd, swap, (xr[0], xr[r]));
+        (xi[0], xi[r]) = swapped(simd, swap, (xi[0], xi[r]));
     }
     let (pr, pi) = (ar[0][0], ai[0][0]);
     let scale = simd.div_f64s(simd.splat_f64s(1.0), best);

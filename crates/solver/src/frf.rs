@@ -631,54 +631,55 @@ impl FrequencyResponse {
             } else if count > 0 {
                 let band = self.band();
                 let lanes = lanes.get_or_insert_with(|| Lanes::new(&self.sys, band, b, quantity));
-                if let Some(readout) = lanes.readout.as_mut() {
-                    for batch in pending[..count].chunks(READOUT_BATCH) {
-                        let mut w = [0.0; READOUT_BATCH];
-                        for (w, &i) in w.iter_mut().zip(batch) {
-                            *w = omegas[i];
-                        }
-                        let w = &w[..batch.len()];
-                        let mut ok = [false; READOUT_BATCH];
-                        let mut values = [C64::new(0.0, 0.0); READOUT_BATCH];
-                        band.solve_readout(readout, w, &mut values, &mut ok);
-                        for (l, &i) in batch.iter().enumerate() {
-                            solved[i] = if ok[l] {
-                                Some(readout_quantity(
-                                    &self.sys, b, quantity, omegas[i], values[l],
-                                ))
-                            } else {
-                                // A lane that failed (a vanishing or
-                                // overflowing pivot) is solved again by the
-                                // one-frequency elimination, whose verdict
-                                // stands.
-                                let work = work.get_or_insert_with(|| band.work());
-                                let (w, f) = (omegas[i], block[i]);
-                                direct_value(&self.sys, band, work, b, quantity, w, f).ok()
-                            };
+                match lanes {
+                    Lanes::Readout(readout) => {
+                        for batch in pending[..count].chunks(READOUT_BATCH) {
+                            let mut w = [0.0; READOUT_BATCH];
+                            for (w, &i) in w.iter_mut().zip(batch) {
+                                *w = omegas[i];
+                            }
+                            let w = &w[..batch.len()];
+                            let mut ok = [false; READOUT_BATCH];
+                            let mut values = [C64::new(0.0, 0.0); READOUT_BATCH];
+                            band.solve_readout(readout, w, &mut values, &mut ok);
+                            for (l, &i) in batch.iter().enumerate() {
+                                solved[i] = if ok[l] {
+                                    Some(readout_quantity(
+                                        &self.sys, b, quantity, omegas[i], values[l],
+                                    ))
+                                } else {
+                                    // A lane that failed (a vanishing or
+                                    // overflowing pivot) is solved again by the
+                                    // one-frequency elimination, whose verdict
+                                    // stands.
+                                    let work = work.get_or_insert_with(|| band.work());
+                                    let (w, f) = (omegas[i], block[i]);
+                                    direct_value(&self.sys, band, work, b, quantity, w, f).ok()
+                                };
+                            }
                         }
                     }
-                } else {
-                    for batch in pending[..count].chunks(LANE_BATCH) {
-                        let mut w = [0.0; LANE_BATCH];
-                        for (w, &i) in w.iter_mut().zip(batch) {
-                            *w = omegas[i];
-                        }
-                        let w = &w[..batch.len()];
-                        let mut ok = [false; LANE_BATCH];
-                        band.solve_lanes(
-                            w,
-                            &lanes.kb,
-                            &lanes.cb,
-                            &mut lanes.work,
-                            &mut lanes.x,
-                            &mut ok,
-                        );
-                        let n = self.sys.n_dofs();
-                        for (l, &i) in batch.iter().enumerate() {
-                            if ok[l] {
-                                let x = &lanes.x[l * n..(l + 1) * n];
-                                solved[i] =
-                                    Some(direct_quantity(&self.sys, b, quantity, omegas[i], x));
+                    Lanes::Whole {
+                        kb,
+                        cb,
+                        work: lane_work,
+                        x,
+                    } => {
+                        for batch in pending[..count].chunks(LANE_BATCH) {
+                            let mut w = [0.0; LANE_BATCH];
+                            for (w, &i) in w.iter_mut().zip(batch) {
+                                *w = omegas[i];
+                            }
+                            let w = &w[..batch.len()];
+                            let mut ok = [false; LANE_BATCH];
+                            band.solve_lanes(w, kb, cb, lane_work, x, &mut ok);
+                            let n = self.sys.n_dofs();
+                            for (l, &i) in batch.iter().enumerate() {
+                                if ok[l] {
+                                    let x = &x[l * n..(l + 1) * n];
+                                    solved[i] =
+                                        Some(direct_quantity(&self.sys, b, quantity, omegas[i], x));
+                                }
                             }
                         }
                     }
@@ -805,12 +806,14 @@ fn readout_quantity(sys: &System, b: usize, quantity: &Quantity, omega: f64, r: 
 /// The workspace of the lane-parallel direct solves of one evaluation: the
 /// readout of the quantity where the band is narrow enough for it
 /// ([`BandSystem::solve_readout`]), the whole solution otherwise.
-struct Lanes {
-    readout: Option<Readout>,
-    kb: Vec<f64>,
-    cb: Vec<f64>,
-    work: LaneWork,
-    x: Vec<C64>,
+enum Lanes {
+    Readout(Readout),
+    Whole {
+        kb: Vec<f64>,
+        cb: Vec<f64>,
+        work: LaneWork,
+        x: Vec<C64>,
+    },
 }
 
 impl Lanes {
@@ -835,12 +838,14 @@ impl Lanes {
                 }
             }
         }
-        Lanes {
-            readout: band.readout(&kb, &cb, &p, &q),
-            kb,
-            cb,
-            work: band.lane_work(),
-            x: vec![C64::new(0.0, 0.0); LANE_BATCH * n],
+        match band.readout(&kb, &cb, &p, &q) {
+            Some(readout) => Lanes::Readout(readout),
+            None => Lanes::Whole {
+                kb,
+                cb,
+                work: band.lane_work(),
+                x: vec![C64::new(0.0, 0.0); LANE_BATCH * n],
+            },
         }
     }
 }
