@@ -18,6 +18,10 @@ use wbv_mdof::System;
 
 use crate::state::C64;
 
+mod continuant;
+
+pub(crate) use continuant::Chain;
+
 /// The reordered band pattern of `K`, `M` and `C` with their entries.
 #[derive(Debug, Clone)]
 pub(crate) struct BandSystem {
@@ -542,11 +546,18 @@ pub(crate) const READOUT_MAX_B: usize = 3;
 
 /// One linear functional `Σᵢ (pᵢ + iω qᵢ) xᵢ` of the solution of
 /// `(K − ω² M + iω C) x = kb + iω cb`, set up for
-/// [`BandSystem::solve_readout`]: the band rows in the order of elimination
+/// [`BandSystem::solve_readout`]: by continuants where the band is a chain
+/// driven at one end ([`Chain`]), by band elimination otherwise.
+pub(crate) enum Readout {
+    Chain(Chain),
+    Elimination(Elimination),
+}
+
+/// The elimination form of a [`Readout`]: the band rows in the order of elimination
 /// (the band order or its reverse, whichever leaves the DoFs the functional
 /// reads nearest the end, so that back substitution stops early), laid out
 /// for the kernel's half-bandwidth.
-pub(crate) struct Readout {
+pub(crate) struct Elimination {
     /// The kernel's half-bandwidth: the band's, at least 1.
     kb_width: usize,
     /// First elimination index the functional reads; back substitution
@@ -569,9 +580,25 @@ pub(crate) struct Readout {
 
 impl BandSystem {
     /// The readout of `Σᵢ (p[i] + iω q[i]) x[i]` for the right-hand side
-    /// `kb + iω cb` (all by original DoF), or `None` when the band is wider
-    /// than [`READOUT_MAX_B`].
+    /// `kb + iω cb` (all by original DoF): by continuants where that is a
+    /// chain driven at one end ([`BandSystem::chain`]), else by elimination,
+    /// or `None` when the band is wider than [`READOUT_MAX_B`].
     pub(crate) fn readout(&self, kb: &[f64], cb: &[f64], p: &[f64], q: &[f64]) -> Option<Readout> {
+        match self.chain(kb, cb, p, q) {
+            Some(chain) => Some(Readout::Chain(chain)),
+            None => self.elimination(kb, cb, p, q).map(Readout::Elimination),
+        }
+    }
+
+    /// The elimination readout of [`BandSystem::readout`], or `None` when
+    /// the band is wider than [`READOUT_MAX_B`].
+    pub(crate) fn elimination(
+        &self,
+        kb: &[f64],
+        cb: &[f64],
+        p: &[f64],
+        q: &[f64],
+    ) -> Option<Elimination> {
         let (n, b) = (self.n, self.b);
         if b > READOUT_MAX_B {
             return None;
@@ -614,7 +641,7 @@ impl BandSystem {
         // Pivot rows `lo..n` of every vector in flight, at the widest
         // vector ([`LANE_BATCH`] lanes).
         let store_len = (n - lo) * INTERLEAVE * (2 * kwidth + 2) * LANE_BATCH;
-        Some(Readout {
+        Some(Elimination {
             kb_width: kw,
             lo,
             k,
@@ -648,6 +675,10 @@ impl BandSystem {
             omegas.len() <= READOUT_BATCH,
             "at most {READOUT_BATCH} frequencies"
         );
+        let readout = match readout {
+            Readout::Chain(chain) => return self.solve_chain(chain, omegas, out, ok),
+            Readout::Elimination(e) => e,
+        };
         self.arch.dispatch(ReadoutSolve {
             n: self.n,
             readout,
@@ -661,7 +692,7 @@ impl BandSystem {
 /// [`BandSystem::solve_readout`] as a [`pulp::WithSimd`] operation.
 struct ReadoutSolve<'a> {
     n: usize,
-    readout: &'a mut Readout,
+    readout: &'a mut Elimination,
     omegas: &'a [f64],
     out: &'a mut [C64],
     ok: &'a mut [bool],
@@ -746,7 +777,7 @@ struct Window<S: pulp::Simd, const R: usize, const W: usize> {
 #[inline(always)]
 fn load_row<S: pulp::Simd, const R: usize, const W: usize>(
     simd: S,
-    readout: &Readout,
+    readout: &Elimination,
     win: &mut Window<S, R, W>,
     e: usize,
     r: usize,
@@ -780,7 +811,7 @@ fn load_row<S: pulp::Simd, const R: usize, const W: usize>(
 #[inline(always)]
 fn first_window<S: pulp::Simd, const R: usize, const W: usize>(
     simd: S,
-    readout: &Readout,
+    readout: &Elimination,
     n: usize,
     w: S::f64s,
 ) -> Window<S, R, W> {
@@ -808,7 +839,7 @@ fn first_window<S: pulp::Simd, const R: usize, const W: usize>(
 #[inline(always)]
 fn window_at<S: pulp::Simd, const R: usize, const W: usize>(
     simd: S,
-    readout: &Readout,
+    readout: &Elimination,
     n: usize,
     omegas: &[f64],
     v: usize,
@@ -831,7 +862,7 @@ fn window_at<S: pulp::Simd, const R: usize, const W: usize>(
 #[inline(always)]
 fn step<S: pulp::Simd, const R: usize, const W: usize>(
     simd: S,
-    readout: &Readout,
+    readout: &Elimination,
     win: &mut Window<S, R, W>,
     n: usize,
     k: usize,
@@ -904,7 +935,7 @@ fn step<S: pulp::Simd, const R: usize, const W: usize>(
 #[inline(always)]
 fn substitute<S: pulp::Simd, const W: usize>(
     simd: S,
-    readout: &Readout,
+    readout: &Elimination,
     n: usize,
     w: S::f64s,
     store: &[S::f64s],
@@ -962,7 +993,7 @@ fn pivot_row<T>(
 #[inline(always)]
 fn finish<S: pulp::Simd, const R: usize, const W: usize>(
     simd: S,
-    readout: &Readout,
+    readout: &Elimination,
     n: usize,
     (out_re, out_im, out_good): &mut (&mut [f64], &mut [f64], &mut [f64]),
     store: &[S::f64s],
@@ -993,7 +1024,7 @@ fn finish<S: pulp::Simd, const R: usize, const W: usize>(
 fn eliminate<S: pulp::Simd, const B: usize, const R: usize, const W: usize, const V: usize>(
     simd: S,
     n: usize,
-    readout: &mut Readout,
+    readout: &mut Elimination,
     omegas: &[f64],
     mut out: (&mut [f64], &mut [f64], &mut [f64]),
 ) {
@@ -1292,14 +1323,28 @@ mod tests {
         let mut ok = vec![false; omegas.len()];
         for (i, w) in omegas.chunks(READOUT_BATCH).enumerate() {
             let r = i * READOUT_BATCH..i * READOUT_BATCH + w.len();
-            let op = ReadoutSolve {
-                n: band.n,
-                readout: &mut *readout,
-                omegas: w,
-                out: &mut out[r.clone()],
-                ok: &mut ok[r],
-            };
-            pulp::WithSimd::with_simd(op, simd);
+            let (out, ok) = (&mut out[r.clone()], &mut ok[r]);
+            match readout {
+                Readout::Chain(chain) => {
+                    let op = continuant::ChainSolve {
+                        chain,
+                        omegas: w,
+                        out,
+                        ok,
+                    };
+                    pulp::WithSimd::with_simd(op, simd);
+                }
+                Readout::Elimination(readout) => {
+                    let op = ReadoutSolve {
+                        n: band.n,
+                        readout,
+                        omegas: w,
+                        out,
+                        ok,
+                    };
+                    pulp::WithSimd::with_simd(op, simd);
+                }
+            }
         }
         (out, ok)
     }
@@ -1308,10 +1353,12 @@ mod tests {
     /// the base force equals the same functional of the one-frequency
     /// solve, on every instruction set this processor has, for bands of
     /// half-width 0 to 3, in both elimination orders, with the four-vector
-    /// groups and the single vectors of a batch both used.
+    /// groups and the single vectors of a batch both used; the chains by
+    /// continuants and by the elimination forced.
     #[test]
     fn readout_equals_single_solve_on_every_instruction_set() {
         let mut widths = Vec::new();
+        let mut chains = 0;
         for sys in [chain(1), chain(13), ladder(6), tree()] {
             let n = sys.n_dofs();
             let band = BandSystem::new(&sys);
@@ -1341,11 +1388,18 @@ mod tests {
                 .map(|i| 2.0 * std::f64::consts::PI * 0.7 * 1.17f64.powi(i))
                 .collect();
             let mut single = band.work();
-            for (p, q) in &functionals {
-                let Some(mut readout) = band.readout(&kb, &cb, p, q) else {
+            // The readout chosen (continuants for the chains) and the
+            // elimination forced.
+            let kernels = functionals.iter().flat_map(|(p, q)| {
+                let forced = band.elimination(&kb, &cb, p, q).map(Readout::Elimination);
+                [(p, q, band.readout(&kb, &cb, p, q)), (p, q, forced)]
+            });
+            for (p, q, readout) in kernels {
+                let Some(mut readout) = readout else {
                     assert!(band.b > READOUT_MAX_B, "b = {}", band.b);
                     continue;
                 };
+                chains += usize::from(matches!(readout, Readout::Chain(_)));
                 let mut paths = Vec::new();
                 let (mut out, mut ok) = (vec![C64::new(0.0, 0.0); 45], vec![false; 45]);
                 for (i, w) in omegas.chunks(READOUT_BATCH).enumerate() {
@@ -1383,6 +1437,8 @@ mod tests {
         widths.sort_unstable();
         widths.dedup();
         assert!(widths.starts_with(&[0, 1, 2]), "half-bandwidths {widths:?}");
+        // Five functionals of each chain by continuants.
+        assert_eq!(chains, 10);
     }
 
     /// Back substitution stops at the first DoF read, in whichever order
@@ -1397,7 +1453,7 @@ mod tests {
             for &i in read {
                 p[i] = 1.0;
             }
-            band.readout(&vec![1.0; n], &vec![0.0; n], &p, &vec![0.0; n])
+            band.elimination(&vec![1.0; n], &vec![0.0; n], &p, &vec![0.0; n])
                 .unwrap()
                 .lo
         };
@@ -1408,32 +1464,47 @@ mod tests {
         assert_eq!(lo(&[]), 13);
     }
 
-    /// An undamped resonance fails its own lane only, and an overflowing
-    /// pivot square (entries near 1e200) fails its lane instead of
-    /// returning zero.
+    /// An undamped resonance fails its own lane only, by continuants and by
+    /// elimination; an overflowing pivot square (entries near 1e200) fails
+    /// the elimination's lane instead of returning zero.
     #[test]
     fn readout_refuses_a_resonance_and_an_overflow_in_their_lanes_only() {
         let w = 2.0 * std::f64::consts::PI;
         let sys = undamped_sdof(w);
         let band = BandSystem::new(&sys);
-        let mut readout = band.readout(&[w * w], &[0.0], &[1.0], &[0.0]).unwrap();
-        let omegas = [0.5 * w, w, 2.0 * w];
-        let (mut out, mut ok) = ([C64::new(0.0, 0.0); 3], [true; 3]);
-        band.solve_readout(&mut readout, &omegas, &mut out, &mut ok);
-        assert_eq!(ok, [true, false, true]);
-        // Undamped SDOF: X/U = 1 / (1 − r²).
-        assert!((out[0].re - 1.0 / 0.75).abs() < 1e-12, "{}", out[0]);
-        assert!((out[2].re + 1.0 / 3.0).abs() < 1e-12, "{}", out[2]);
+        let args = (&[w * w], &[0.0], &[1.0], &[0.0]);
+        let chain = band.readout(args.0, args.1, args.2, args.3).unwrap();
+        assert!(matches!(chain, Readout::Chain(_)));
+        let elimination = band.elimination(args.0, args.1, args.2, args.3).unwrap();
+        for mut readout in [chain, Readout::Elimination(elimination)] {
+            let omegas = [0.5 * w, w, 2.0 * w];
+            let (mut out, mut ok) = ([C64::new(0.0, 0.0); 3], [true; 3]);
+            band.solve_readout(&mut readout, &omegas, &mut out, &mut ok);
+            assert_eq!(ok, [true, false, true]);
+            // Undamped SDOF: X/U = 1 / (1 − r²).
+            assert!((out[0].re - 1.0 / 0.75).abs() < 1e-12, "{}", out[0]);
+            assert!((out[2].re + 1.0 / 3.0).abs() < 1e-12, "{}", out[2]);
+        }
 
         // Beyond what a model file may hold (k ≤ 1e15), set after assembly.
         let mut big = undamped_sdof(1.0);
         big.stiffness[(0, 0)] = 1e200;
         let band = BandSystem::new(&big);
-        let mut readout = band.readout(&[1e200], &[0.0], &[1.0], &[0.0]).unwrap();
+        let args = (&[1e200], &[0.0], &[1.0], &[0.0]);
+        let elimination = band.elimination(args.0, args.1, args.2, args.3).unwrap();
+        let mut readout = Readout::Elimination(elimination);
         let (mut out, mut ok) = ([C64::new(0.0, 0.0); 1], [true; 1]);
         band.solve_readout(&mut readout, &[1.0], &mut out, &mut ok);
         assert!(!ok[0], "{}", out[0]);
-        // The one-frequency solve scales its reciprocal and gets it right.
+        // The continuants scale by powers of two and get it right, as does
+        // the one-frequency solve, which scales its reciprocal.
+        let mut readout = band.readout(args.0, args.1, args.2, args.3).unwrap();
+        band.solve_readout(&mut readout, &[1.0], &mut out, &mut ok);
+        assert!(
+            ok[0] && (out[0] - C64::new(1.0, 0.0)).norm() < 1e-12,
+            "{}",
+            out[0]
+        );
         let mut work = band.work();
         let x = band
             .solve(1.0, |_| C64::new(1e200, 0.0), &mut work)

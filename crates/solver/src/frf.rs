@@ -250,22 +250,37 @@ impl Plan {
 /// Cost model of [`direct_is_cheaper`], in ns on one thread of the 2-core
 /// build machine (AVX-512), fitted to the 24-body chain and a 12-level
 /// ladder (half-bandwidths 1 and 2) and the 4-DoF seat model: a direct solve
-/// costs about `DIRECT_NS · n (b + 1)²` per frequency (measured 1.0–1.3 and
-/// 1.5–1.9 ns for b = 1 and 2), the modal sum about `MODAL_NS · n` (0.7–0.9
-/// ns where every frequency is trusted) and the decomposition about
-/// `PLAN_NS · (2n)³` (10–14 ns at n = 24, ~20 ns at n = 4).
+/// by elimination costs about `DIRECT_NS · n (b + 1)²` per frequency
+/// (measured 1.0–1.3 and 1.5–1.9 ns for b = 1 and 2), by continuants (a
+/// chain driven at one end) about `CHAIN_FIXED_NS + CHAIN_NS · n` (8–9 ns
+/// at n = 4, 18–25 ns at n = 24), the modal sum about `MODAL_NS · n`
+/// (0.7–0.9 ns where every frequency is trusted) and the decomposition
+/// about `PLAN_NS · (2n)³` (10–14 ns at n = 24, ~20 ns at n = 4).
 const DIRECT_NS: f64 = 1.3;
+const CHAIN_FIXED_NS: f64 = 6.0;
+const CHAIN_NS: f64 = 0.6;
 const MODAL_NS: f64 = 0.8;
 const PLAN_NS: f64 = 12.0;
 
-/// Whether `count` frequencies of an `n`-DoF system of half-bandwidth `b`
-/// cost less by direct solves than by decomposing first and summing modal
-/// terms. The modal side leaves out its own direct fallbacks (the deep
-/// roll-off of long chains), so the estimate leans towards decomposing.
-fn direct_is_cheaper(n: usize, b: usize, count: usize) -> bool {
+/// The cost model's direct solve of one frequency, in ns: by continuants
+/// where `chain`, by band elimination of half-bandwidth `b` otherwise.
+fn direct_ns(n: usize, b: usize, chain: bool) -> f64 {
     let (n, w) = (n as f64, (b.max(1) + 1) as f64);
-    let per_frequency = DIRECT_NS * n * w * w - MODAL_NS * n;
-    count as f64 * per_frequency < PLAN_NS * (2.0 * n).powi(3)
+    if chain {
+        CHAIN_FIXED_NS + CHAIN_NS * n
+    } else {
+        DIRECT_NS * n * w * w
+    }
+}
+
+/// Whether `count` frequencies of an `n`-DoF system cost less by direct
+/// solves of `direct` ns each ([`direct_ns`]) than by decomposing first and
+/// summing modal terms. The modal side leaves out its own direct fallbacks
+/// (the deep roll-off of long chains), so the estimate leans towards
+/// decomposing.
+fn direct_is_cheaper(n: usize, direct: f64, count: usize) -> bool {
+    let per_frequency = direct - MODAL_NS * n as f64;
+    count as f64 * per_frequency < PLAN_NS * (2.0 * n as f64).powi(3)
 }
 
 /// Numerator `p0 + iω p1 + (iω)² p2` of each modal term.
@@ -491,9 +506,19 @@ impl FrequencyResponse {
             // only when the grid pays for it.
             Choice::Cheaper => self.plan.get().or_else(|| {
                 // The band is built (and its width known) only when the
-                // narrowest band would be cheaper to solve.
-                let cheaper = |b| direct_is_cheaper(self.sys.n_dofs(), b, freqs_hz.len());
-                let direct = cheaper(1) && cheaper(self.band().half_bandwidth());
+                // cheapest direct solve, by continuants, would be cheaper.
+                let n = self.sys.n_dofs();
+                let cheaper =
+                    |b, chain| direct_is_cheaper(n, direct_ns(n, b, chain), freqs_hz.len());
+                let direct = cheaper(1, true) && {
+                    let band = self.band();
+                    let column = |m: &DMatrix<f64>| m.column(b).iter().copied().collect::<Vec<_>>();
+                    let (kb, cb) = (
+                        column(&self.sys.input_stiffness),
+                        column(&self.sys.input_damping),
+                    );
+                    cheaper(band.half_bandwidth(), band.driven_end(&kb, &cb).is_some())
+                };
                 (!direct).then(|| self.plan())
             }),
         }
@@ -566,6 +591,13 @@ impl FrequencyResponse {
             self.sys.base_stiffness[(b, b)],
             self.sys.base_damping[(b, b)],
         );
+        if terms.is_none() && self.choice != Choice::Reference {
+            let band = self.band();
+            let lanes = lanes.get_or_insert_with(|| Lanes::new(&self.sys, band, b, quantity));
+            if let Lanes::Readout(readout) = lanes {
+                return self.readout_into(job, band, readout, freqs_hz, out);
+            }
+        }
         for block in freqs_hz.chunks(BLOCK) {
             let len = block.len();
             let start = out.len();
@@ -701,6 +733,76 @@ impl FrequencyResponse {
                     }
                 };
                 result[i] = if matches!(quantity, Quantity::Impedance) {
+                    v * C64::new(0.0, omega)
+                } else {
+                    v
+                };
+            }
+        }
+        Ok(())
+    }
+
+    /// The response of `job` at `freqs_hz` by the lane readout alone (no
+    /// modal terms), appended to `out` in frequency order; a lane the
+    /// readout refuses is solved again by the one-frequency elimination,
+    /// whose verdict stands, and the first error in frequency order is the
+    /// one reported.
+    fn readout_into(
+        &self,
+        job: &Job<'_>,
+        band: &BandSystem,
+        readout: &mut Readout,
+        freqs_hz: &[f64],
+        out: &mut Vec<C64>,
+    ) -> Result<()> {
+        let Job {
+            b,
+            quantity,
+            rigid,
+            input,
+            ..
+        } = *job;
+        let mut work: Option<BandWork> = None;
+        let displacement = matches!(quantity, Quantity::Displacement { .. });
+        let impedance = matches!(quantity, Quantity::Impedance);
+        out.reserve(freqs_hz.len());
+        for batch in freqs_hz.chunks(READOUT_BATCH) {
+            let len = batch.len();
+            // 0 Hz is answered by `at_zero`; its lane solves the highest
+            // frequency of the batch instead, whose value is not used.
+            let has_zero = batch.contains(&0.0);
+            let top = if has_zero {
+                batch.iter().fold(0.0f64, |a, &f| a.max(f))
+            } else {
+                0.0
+            };
+            let mut w = [0.0; READOUT_BATCH];
+            for (w, &f) in w.iter_mut().zip(batch) {
+                *w = 2.0 * PI * if f == 0.0 { top } else { f };
+            }
+            let w = &w[..len];
+            let mut ok = [false; READOUT_BATCH];
+            // The readout straight into the result; what it is not is
+            // replaced below.
+            let start = out.len();
+            out.resize(start + len, C64::new(0.0, 0.0));
+            let values = &mut out[start..];
+            band.solve_readout(readout, w, values, &mut ok);
+            if displacement && !has_zero && ok[..len].iter().all(|&ok| ok) {
+                continue;
+            }
+            for (l, &f) in batch.iter().enumerate() {
+                let omega = w[l];
+                let v = if f == 0.0 {
+                    values[l] = self.at_zero(b, quantity, rigid, input)?;
+                    continue;
+                } else if ok[l] {
+                    readout_quantity(&self.sys, b, quantity, omega, values[l])
+                } else {
+                    let work = work.get_or_insert_with(|| band.work());
+                    direct_value(&self.sys, band, work, b, quantity, omega, f)?
+                };
+                values[l] = if impedance {
                     v * C64::new(0.0, omega)
                 } else {
                     v
@@ -909,15 +1011,15 @@ mod tests {
     }
 
     /// The planner decomposes only for grids that pay for it: the 24-body
-    /// chain's 10 000 benchmark frequencies are solved directly, 20 000 are
-    /// not; the 4-body chain decomposes for 10 000 but not for 100. Once
-    /// made, the decomposition serves every later grid, and asking for the
-    /// method makes it.
+    /// chain, solved by continuants for about what a modal term costs, is
+    /// solved directly at 10 000 and 100 000 frequencies; the 4-body chain
+    /// decomposes for 10 000 but not for 100. Once made, the decomposition
+    /// serves every later grid, and asking for the method makes it.
     #[test]
     fn decomposes_only_when_the_grid_pays_for_it() {
         for (n, count, decomposes) in [
             (24, 10_000, false),
-            (24, 20_000, true),
+            (24, 100_000, false),
             (4, 10_000, true),
             (4, 100, false),
         ] {
@@ -943,5 +1045,37 @@ mod tests {
                 .get()
                 .is_none()
         );
+    }
+
+    /// A chain the continuants refuse (a link 1e-9 as stiff as the rest,
+    /// outside their trusted range) is solved by the one-frequency
+    /// elimination instead: the planner's answer equals the direct solve's.
+    /// The unmodified chain, taken by the continuants, equals it to 1e-9.
+    #[test]
+    fn refused_continuants_fall_back_to_the_direct_solve() {
+        for soft in [1e-9, 1.0] {
+            let mut sys = chain(24);
+            for a in [&mut sys.stiffness, &mut sys.damping] {
+                let cut = -a[(11, 12)] * (1.0 - soft);
+                a[(11, 12)] += cut;
+                a[(12, 11)] += cut;
+                a[(11, 11)] -= cut;
+                a[(12, 12)] -= cut;
+            }
+            let freqs = grid(500);
+            let frf = FrequencyResponse::new(&sys).unwrap();
+            let got = frf.transmissibility("seat", "c23.z", &freqs).unwrap();
+            assert!(!frf.is_decomposed());
+            let want = FrequencyResponse::direct(&sys)
+                .unwrap()
+                .transmissibility("seat", "c23.z", &freqs)
+                .unwrap();
+            for (g, w) in got.iter().zip(&want) {
+                assert!(
+                    (g - w).norm() <= 1e-9 * w.norm(),
+                    "link ×{soft}: {g} vs {w}"
+                );
+            }
+        }
     }
 }
