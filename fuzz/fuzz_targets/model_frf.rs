@@ -17,10 +17,25 @@ fn take(data: &mut &[u8]) -> f64 {
 
 fuzz_target!(|bytes: &[u8]| {
     let mut data = bytes;
-    let n = 1 + (data.first().copied().unwrap_or(0) % 5) as usize;
+    let head = data.first().copied().unwrap_or(0);
+    let n = 1 + (head % 5) as usize;
     data = data.get(1..).unwrap_or(&[]);
     let mut m = Model::new("fuzz");
     m.bases.push(Base::new("seat"));
+    if head >= 128 {
+        // A vertical chain of up to 24 bodies on the seat: the continuant
+        // readout of a chain driven at one end.
+        let n = 1 + (head % 24) as usize;
+        for i in 0..n {
+            let name = format!("b{i}");
+            m.bodies.push(Body::new(&name, take(&mut data), &[Dof::Z]));
+            let parent: Endpoint = if i == 0 { "seat".into() } else { format!("b{}", i - 1).as_str().into() };
+            m.elements.push(Element::new(&format!("v{i}"), Endpoint::Named(name), parent, take(&mut data), take(&mut data)));
+        }
+        check(&m, n);
+        agree(&m, n);
+        return;
+    }
     for i in 0..n {
         let name = format!("b{i}");
         let pitch = i % 2 == 1;
@@ -44,6 +59,12 @@ fuzz_target!(|bytes: &[u8]| {
             m.elements.push(Element::new(&format!("r{i}"), Endpoint::at(&name, -1.0, 0.0), parent, take(&mut data), 0.0));
         }
     }
+    check(&m, n);
+});
+
+/// `m` assembled, or refused; its transmissibility to the top body and its
+/// apparent mass by both planners an error or never NaN.
+fn check(m: &Model, n: usize) {
     let Ok(sys) = m.assemble() else { return };
     // Five frequencies: the planner of `new` solves them directly (the
     // lane readout); `modal` decomposes (the modal sum and its fallbacks).
@@ -62,4 +83,23 @@ fuzz_target!(|bytes: &[u8]| {
             }
         }
     }
-});
+}
+
+/// The chain's transmissibility by the planner of `new` (the continuants)
+/// equals the one-frequency elimination's to 1e-6 wherever both are finite.
+fn agree(m: &Model, n: usize) {
+    let Ok(sys) = m.assemble() else { return };
+    let freqs: Vec<f64> = (1..=40).map(|i| 0.05 * 1.25f64.powi(i)).collect();
+    let out = format!("b{}.z", n - 1);
+    let (Ok(new), Ok(direct)) = (
+        wbv_solver::FrequencyResponse::new(&sys).and_then(|f| f.transmissibility("seat", &out, &freqs)),
+        wbv_solver::FrequencyResponse::direct(&sys).and_then(|f| f.transmissibility("seat", &out, &freqs)),
+    ) else {
+        return;
+    };
+    for ((a, b), f) in new.iter().zip(&direct).zip(&freqs) {
+        if a.is_finite() && b.is_finite() {
+            assert!((a - b).norm() <= 1e-6 * b.norm(), "{f} Hz: {a} vs {b} for {}", m.to_json());
+        }
+    }
+}
