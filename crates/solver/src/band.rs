@@ -656,9 +656,11 @@ impl BandSystem {
     }
 
     /// The readout at up to [`READOUT_BATCH`] frequencies `omegas`:
-    /// `out[l]` for `omegas[l]`, and `ok[l]` false where a pivot vanished,
-    /// its square overflowed or the value is not finite (an undamped
-    /// resonance). Band elimination with partial pivoting as in
+    /// `out[l]` for `omegas[l]`, and `ok[l]` false where the lane failed.
+    /// A [`Readout::Chain`] is read out by continuants
+    /// ([`BandSystem::solve_chain`]). A [`Readout::Elimination`] fails where
+    /// a pivot vanished, its square overflowed or the value is not finite
+    /// (an undamped resonance); it is band elimination with partial pivoting as in
     /// [`BandSystem::solve`] (in the band's order or its reverse, as the
     /// readout chose; pivots chosen by squared modulus, whose winner is the
     /// `|p|²` the reciprocal needs, where the one-frequency solve compares

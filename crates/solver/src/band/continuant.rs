@@ -172,6 +172,9 @@ impl BandSystem {
             return None;
         }
         let exponent = ((largest.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+        if exponent > 1022 {
+            return None;
+        }
         let scale = pow2(-exponent);
         let mut bounds = Bounds {
             least_stiffness: f64::INFINITY,
@@ -584,6 +587,18 @@ mod tests {
         model(&["seat"], &bodies, &links)
     }
 
+    /// The 13-body chain with mass coupling neighbours (as a consistent mass
+    /// matrix has), which takes the step for couplings with mass.
+    fn coupled_mass() -> System {
+        let mut sys = chain(13);
+        for i in 0..12 {
+            let m = 0.1 * sys.mass[(i, i)].min(sys.mass[(i + 1, i + 1)]);
+            sys.mass[(i, i + 1)] = m;
+            sys.mass[(i + 1, i)] = m;
+        }
+        sys
+    }
+
     /// Two bodies on two bases: a band of half-width 0, driven by the first
     /// base at one DoF.
     fn uncoupled() -> System {
@@ -616,8 +631,8 @@ mod tests {
     }
 
     /// Every functional the planner reads (a DoF, a relative displacement,
-    /// the base force) of chains driven at either end of the band and of a
-    /// single body equals the dense LU solution's, to 1e-12
+    /// the base force) of chains driven at either end of the band, with and
+    /// without coupling mass, and of a single body equals the dense LU solution's, to 1e-12
     /// relative, on every instruction set this processor has, at 45
     /// frequencies from 0.7 Hz to ~830 Hz (pairs of vectors and single
     /// vectors both used).
@@ -626,8 +641,8 @@ mod tests {
         let omegas: Vec<f64> = (0..45)
             .map(|i| 2.0 * std::f64::consts::PI * 0.7 * 1.17f64.powi(i))
             .collect();
-        let mut passes = Vec::new();
-        for sys in [chain(13), top_down(), chain(1)] {
+        let (mut passes, mut kernels) = (Vec::new(), Vec::new());
+        for sys in [chain(13), top_down(), chain(1), coupled_mass()] {
             let n = sys.n_dofs();
             let band = BandSystem::new(&sys);
             let kb: Vec<f64> = sys.input_stiffness.column(0).iter().copied().collect();
@@ -659,6 +674,7 @@ mod tests {
                 let chain = band
                     .chain(&kb, &cb, p, q)
                     .expect("a chain driven at an end");
+                kernels.push(chain.coupling_mass);
                 let mut paths = vec![("scalar", solve_with(pulp::Scalar::new(), &chain, &omegas))];
                 let (mut out, mut ok) = (vec![C64::new(0.0, 0.0); 45], vec![false; 45]);
                 band.solve_chain(&chain, &omegas, &mut out, &mut ok);
@@ -684,8 +700,9 @@ mod tests {
                 }
             }
         }
-        // Both directions of the pass, and a single body.
-        assert_eq!(passes, [(1, false), (1, true), (0, true)]);
+        // Both directions of the pass, a single body, both steps.
+        assert_eq!(passes, [(1, false), (1, true), (0, true), (1, false)]);
+        assert!(kernels.contains(&true) && kernels.contains(&false));
     }
 
     /// The continuants serve only a band of half-width ≤ 1 with one driven
