@@ -25,6 +25,11 @@ pub const MIN_MASS: f64 = 1e-9;
 /// Largest accepted stiffness (N/m) or damping (N·s/m); a steel bar of 1 m² section
 /// and 1 m length is about 2e11 N/m.
 pub const MAX_COEFFICIENT: f64 = 1e15;
+/// Smallest accepted non-zero stiffness (N/m) or damping (N·s/m): a softer
+/// element is given as 0. Far below any body or seat, high enough that its
+/// products with the model's other numbers stay normal f64 numbers (a
+/// stiffness of 4e-314 N/m, a subnormal, gave a transmissibility off by 70 %).
+pub const MIN_COEFFICIENT: f64 = 1e-9;
 /// Largest accepted lever arm (m).
 pub const MAX_LEVER_ARM: f64 = 1e3;
 
@@ -384,12 +389,12 @@ impl Model {
                         value: v,
                     });
                 }
-                if v > MAX_COEFFICIENT {
+                if v > MAX_COEFFICIENT || (v > 0.0 && v < MIN_COEFFICIENT) {
                     return Err(Error::OutOfRange {
                         item: item(),
                         field,
                         value: v,
-                        range: format!("0 to {MAX_COEFFICIENT:e}"),
+                        range: format!("0, or {MIN_COEFFICIENT:e} to {MAX_COEFFICIENT:e}"),
                     });
                 }
             }

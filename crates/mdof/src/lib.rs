@@ -34,7 +34,7 @@ mod model;
 mod mount;
 mod parameter;
 
-pub use assemble::{MAX_COEFFICIENT, MAX_LEVER_ARM, MAX_MASS, MIN_MASS, System};
+pub use assemble::{MAX_COEFFICIENT, MAX_LEVER_ARM, MAX_MASS, MIN_COEFFICIENT, MIN_MASS, System};
 pub use error::{Error, Result};
 pub use model::{Axis, Base, Body, Dof, Element, Endpoint, Model, PointOnBody};
 pub use mount::Mounting;

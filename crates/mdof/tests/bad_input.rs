@@ -255,6 +255,18 @@ fn implausibly_large_or_small_values_are_refused() {
         |e| matches!(e, Error::OutOfRange { field: "c", .. }),
         &["kb", "1.9e166"],
     );
+    // A subnormal stiffness (found by fuzzing model_frf): too small to
+    // compute with; zero stays accepted.
+    let mut m = good();
+    m.elements[0].k = 4.2358983593e-314;
+    fails(
+        &m,
+        |e| matches!(e, Error::OutOfRange { field: "k", .. }),
+        &["ka", "4.2358983593e-314"],
+    );
+    let mut m = good();
+    m.elements[1].c = 0.0;
+    assert!(m.assemble().is_ok());
 }
 
 #[test]
