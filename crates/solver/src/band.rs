@@ -20,7 +20,7 @@ use crate::state::C64;
 
 mod continuant;
 
-pub(crate) use continuant::Chain;
+pub(crate) use continuant::{Chain, RATIONAL_ROWS};
 
 /// The reordered band pattern of `K`, `M` and `C` with their entries.
 #[derive(Debug, Clone)]
@@ -551,6 +551,18 @@ pub(crate) const READOUT_MAX_B: usize = 3;
 pub(crate) enum Readout {
     Chain(Chain),
     Elimination(Elimination),
+}
+
+impl Readout {
+    /// The functional as one rational function of `s = iω`, for a chain of
+    /// at most [`continuant::RATIONAL_ROWS`] rows ([`Chain::rational`]);
+    /// `None` otherwise.
+    pub(crate) fn rational(&self) -> Option<crate::rational::Rational> {
+        match self {
+            Readout::Chain(chain) => chain.rational(),
+            Readout::Elimination(_) => None,
+        }
+    }
 }
 
 /// The elimination form of a [`Readout`]: the band rows in the order of elimination

@@ -14,7 +14,9 @@ use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use wbv_mdof::System;
 
-use crate::band::{BandSystem, BandWork, LANE_BATCH, LaneWork, READOUT_BATCH, Readout};
+use crate::band::{
+    BandSystem, BandWork, LANE_BATCH, LaneWork, RATIONAL_ROWS, READOUT_BATCH, Readout,
+};
 use crate::diagonal::{Diagonal, diagonalize, eigen_residual, norm1, norm1_real};
 use crate::error::{Error, Result, check_freqs, input_index, output_index};
 use crate::modal_sum::{BLOCK, BlockScratch, ModalTerms, Trust};
@@ -33,7 +35,7 @@ const RECONSTRUCTION_LIMIT: f64 = 1e-11;
 /// Per-frequency guard: when the modal terms cancel so much that the estimated
 /// rounding error `ε·cond·Σ|term|` exceeds this fraction of the result, that
 /// frequency is solved directly instead (deep roll-off of long chains).
-const CANCELLATION_LIMIT: f64 = 1e-11;
+pub(crate) const CANCELLATION_LIMIT: f64 = 1e-11;
 
 /// How a [`FrequencyResponse`] evaluates each frequency.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,6 +60,17 @@ pub enum FrfMethod {
 /// machine's cost model). [`FrequencyResponse::modal`] decomposes at once
 /// and always sums modes; [`FrequencyResponse::direct`] never does (the
 /// reference). All three agree to 1e-9 (tested).
+///
+/// **Short chains.** The displacements (transmissibility, relative motion)
+/// of a chain of up to 8 bodies driven at one end are, for `new`, one
+/// rational function `N(iω)/D(iω)` formed without any decomposition: the
+/// continuant recurrences (see the direct solve below) run on polynomials
+/// in `s = iω` with double-double coefficients. It is evaluated by the
+/// modal sum's rational route with the same per-frequency rounding bound
+/// (1e-11 of the value, with the coefficients' own error in the bound);
+/// where the bound fails the frequency is solved directly. From a few
+/// hundred frequencies on this is the cheapest route for such a chain (the
+/// 4-DoF seat model: no decomposition, ~2.5 ns a frequency).
 ///
 /// **Modal sum.** The first-order state matrix (mass-normalized, balanced)
 /// is diagonalized once, `A = V Λ V⁻¹`. For symmetric stiffness and damping
@@ -261,6 +274,9 @@ const CHAIN_FIXED_NS: f64 = 6.0;
 const CHAIN_NS: f64 = 0.6;
 const MODAL_NS: f64 = 0.8;
 const PLAN_NS: f64 = 12.0;
+/// The chain's rational function: forming it, and a frequency.
+const RATIONAL_BUILD_NS: f64 = 2000.0;
+const RATIONAL_NS: f64 = 2.5;
 
 /// The cost model's direct solve of one frequency, in ns: by continuants
 /// where `chain`, by band elimination of half-bandwidth `b` otherwise.
@@ -281,6 +297,27 @@ fn direct_ns(n: usize, b: usize, chain: bool) -> f64 {
 fn direct_is_cheaper(n: usize, direct: f64, count: usize) -> bool {
     let per_frequency = direct - MODAL_NS * n as f64;
     count as f64 * per_frequency < PLAN_NS * (2.0 * n as f64).powi(3)
+}
+
+/// Whether `count` frequencies cost less by the rational function of a
+/// chain ([`crate::band::Readout::rational`]: forming it, then a few Horner
+/// steps per frequency) than by continuants of `continuants` ns each.
+fn rational_is_cheaper(continuants: f64, count: usize) -> bool {
+    count as f64 * (continuants - RATIONAL_NS) > RATIONAL_BUILD_NS
+}
+
+/// How [`FrequencyResponse::evaluate`] answers a request (made once per
+/// evaluation and moved out at once, so its size does not matter).
+#[allow(clippy::large_enum_variant)]
+enum Route<'a> {
+    /// The decomposition: the modal sum when it is well conditioned,
+    /// direct solves otherwise.
+    Plan(&'a Plan),
+    /// A short chain's rational function, with direct solves where its
+    /// rounding bound fails.
+    Rational(ModalTerms),
+    /// Direct solves only.
+    Direct,
 }
 
 /// Numerator `p0 + iω p1 + (iω)² p2` of each modal term.
@@ -490,6 +527,52 @@ impl FrequencyResponse {
         self.evaluate(b, &Quantity::Impedance, freqs_hz, input)
     }
 
+    /// How an evaluation of `count` frequencies of `quantity` at base `b`
+    /// is made. [`Choice::Cheaper`] takes a decomposition made already;
+    /// otherwise, the cheapest by the cost model of the chain's rational
+    /// function (displacements of a short chain driven at one end), direct
+    /// solves, and decomposing.
+    fn route(&self, b: usize, quantity: &Quantity, count: usize) -> Route<'_> {
+        match self.choice {
+            Choice::Reference => return Route::Direct,
+            Choice::Modal => return Route::Plan(self.plan()),
+            Choice::Cheaper => {}
+        }
+        if let Some(plan) = self.plan.get() {
+            return Route::Plan(plan);
+        }
+        let n = self.sys.n_dofs();
+        // Both need a chain driven at one end; the band is built (and its
+        // width known) only when one of them might pay.
+        let continuants = direct_ns(n, 1, true);
+        let displacement = matches!(quantity, Quantity::Displacement { .. });
+        let rational =
+            displacement && n <= RATIONAL_ROWS && rational_is_cheaper(continuants, count);
+        if !(rational || direct_is_cheaper(n, continuants, count)) {
+            return Route::Plan(self.plan());
+        }
+        let band = self.band();
+        let column = |m: &DMatrix<f64>| m.column(b).iter().copied().collect::<Vec<_>>();
+        let (kb, cb) = (
+            column(&self.sys.input_stiffness),
+            column(&self.sys.input_damping),
+        );
+        let chain = band.driven_end(&kb, &cb).is_some();
+        if rational
+            && chain
+            && let Lanes::Readout(readout) = Lanes::new(&self.sys, band, b, quantity)
+            && let Some(r) = readout.rational()
+        {
+            return Route::Rational(ModalTerms::from_rational(r));
+        }
+        let direct = direct_ns(n, band.half_bandwidth(), chain);
+        if direct_is_cheaper(n, direct, count) {
+            Route::Direct
+        } else {
+            Route::Plan(self.plan())
+        }
+    }
+
     fn evaluate(
         &self,
         b: usize,
@@ -499,40 +582,22 @@ impl FrequencyResponse {
     ) -> Result<Vec<C64>> {
         check_freqs(freqs_hz)?;
         let rigid = is_rigid(&self.sys, &self.influence, b);
-        let plan = match self.choice {
-            Choice::Reference => None,
-            Choice::Modal => Some(self.plan()),
-            // A decomposition made already is used; otherwise it is made
-            // only when the grid pays for it.
-            Choice::Cheaper => self.plan.get().or_else(|| {
-                // The band is built (and its width known) only when the
-                // cheapest direct solve, by continuants, would be cheaper.
-                let n = self.sys.n_dofs();
-                let cheaper =
-                    |b, chain| direct_is_cheaper(n, direct_ns(n, b, chain), freqs_hz.len());
-                let direct = cheaper(1, true) && {
-                    let band = self.band();
-                    let column = |m: &DMatrix<f64>| m.column(b).iter().copied().collect::<Vec<_>>();
-                    let (kb, cb) = (
-                        column(&self.sys.input_stiffness),
-                        column(&self.sys.input_damping),
-                    );
-                    cheaper(band.half_bandwidth(), band.driven_end(&kb, &cb).is_some())
-                };
-                (!direct).then(|| self.plan())
-            }),
-        }
-        .filter(|p| p.method == FrfMethod::Modal);
-        let terms = plan.map(|p| {
-            let r = p.residues(&self.sys, &self.influence, b, quantity, rigid);
-            ModalTerms::new(&p.lambdas, &r.p0, &r.p1, &r.p2)
-        });
+        let (terms, condition) = match self.route(b, quantity, freqs_hz.len()) {
+            Route::Plan(p) if p.method == FrfMethod::Modal => {
+                let r = p.residues(&self.sys, &self.influence, b, quantity, rigid);
+                let terms = ModalTerms::new(&p.lambdas, &r.p0, &r.p1, &r.p2);
+                (Some(terms), p.condition)
+            }
+            Route::Plan(_) | Route::Direct => (None, f64::INFINITY),
+            // No modal data: its error is zero.
+            Route::Rational(terms) => (Some(terms), 0.0),
+        };
         let job = Job {
             b,
             quantity,
             rigid,
             terms: terms.as_ref(),
-            condition: plan.map_or(f64::INFINITY, |p| p.condition),
+            condition,
             input,
         };
         let per_freq = terms
@@ -1010,29 +1075,62 @@ mod tests {
             .collect()
     }
 
+    /// Which route an evaluation takes.
+    fn route_name(frf: &FrequencyResponse, quantity: &Quantity, count: usize) -> &'static str {
+        match frf.route(0, quantity, count) {
+            Route::Plan(_) => "plan",
+            Route::Rational(_) => "rational",
+            Route::Direct => "direct",
+        }
+    }
+
     /// The planner decomposes only for grids that pay for it: the 24-body
     /// chain, solved by continuants for about what a modal term costs, is
-    /// solved directly at 10 000 and 100 000 frequencies; the 4-body chain
-    /// decomposes for 10 000 but not for 100. Once made, the decomposition
-    /// serves every later grid, and asking for the method makes it.
+    /// solved directly at 10 000 and 100 000 frequencies; the 4-body chain's
+    /// transmissibility takes its rational function for 10 000 and
+    /// continuants for 100, and its apparent mass (which the rational
+    /// function does not give) decomposes for 10 000. Once made, the
+    /// decomposition serves every later grid, and asking for the method
+    /// makes it.
     #[test]
     fn decomposes_only_when_the_grid_pays_for_it() {
-        for (n, count, decomposes) in [
-            (24, 10_000, false),
-            (24, 100_000, false),
-            (4, 10_000, true),
-            (4, 100, false),
+        let top = |n: usize| Quantity::Displacement {
+            output: n - 1,
+            reference: None,
+        };
+        for (n, count, quantity, route) in [
+            (24, 10_000, top(24), "direct"),
+            (24, 100_000, top(24), "direct"),
+            (4, 10_000, top(4), "rational"),
+            (4, 100, top(4), "direct"),
+            (4, 10_000, Quantity::ApparentMass, "plan"),
+            (4, 100, Quantity::ApparentMass, "direct"),
         ] {
             let sys = chain(n);
             let frf = FrequencyResponse::new(&sys).unwrap();
-            frf.transmissibility("seat", &format!("c{}.z", n - 1), &grid(count))
-                .unwrap();
+            assert_eq!(
+                route_name(&frf, &quantity, count),
+                route,
+                "n = {n}, {count} frequencies"
+            );
+            let freqs = grid(count);
+            match quantity {
+                Quantity::Displacement { .. } => {
+                    frf.transmissibility("seat", &format!("c{}.z", n - 1), &freqs)
+                }
+                _ => frf.apparent_mass("seat", &freqs),
+            }
+            .unwrap();
             assert_eq!(
                 frf.plan.get().is_some(),
-                decomposes,
+                route == "plan",
                 "n = {n}, {count} frequencies"
             );
         }
+        // A decomposition made already serves the transmissibility too.
+        let frf = FrequencyResponse::new(&chain(4)).unwrap();
+        frf.apparent_mass("seat", &grid(10_000)).unwrap();
+        assert_eq!(route_name(&frf, &top(4), 10_000), "plan");
         let frf = FrequencyResponse::new(&chain(24)).unwrap();
         assert_eq!(frf.method(), FrfMethod::Modal);
         assert!(frf.is_decomposed());

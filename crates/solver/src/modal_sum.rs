@@ -351,6 +351,24 @@ impl ModalTerms {
         }
     }
 
+    /// A rational function alone, with no terms to fall back on: a
+    /// frequency it does not clear is [`Trust::Cancelled`] (for the caller
+    /// to solve directly), and its value is not used. The modal data's
+    /// error is zero (pass `eps_cond = 0`): the coefficients' rounding is in
+    /// the rational function's own bound.
+    pub(crate) fn from_rational(rational: Rational) -> Self {
+        ModalTerms {
+            terms: Vec::new(),
+            pairs: 0,
+            reals: 0,
+            floors_safe: true,
+            resonant: false,
+            rational: Some(rational),
+            arch: pulp::Arch::new(),
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+        }
+    }
+
     /// The relative work per frequency: the number of terms, or 2 when the
     /// rational route (a few Horner steps) is expected to carry it.
     pub(crate) fn cost(&self) -> usize {
@@ -600,6 +618,22 @@ impl BlockSums<'_> {
             && rational_block(simd, r, self)
         {
             return true;
+        }
+        if self.terms.is_empty() && self.rational.is_some() {
+            // A rational function alone: what it did not clear is left to
+            // the caller.
+            let len = self.freqs.len();
+            for (t, &g) in self.trust[..len]
+                .iter_mut()
+                .zip(&self.scratch.tf_good[..len])
+            {
+                *t = if g > 0.5 {
+                    Trust::Value
+                } else {
+                    Trust::Cancelled
+                };
+            }
+            return false;
         }
         // The block's error bound first; the frequencies' own bounds only
         // when it does not clear every frequency (they are smaller, so the

@@ -32,28 +32,37 @@ pub(crate) const MAX_TERMS: usize = 8;
 
 /// Most coefficients of a polynomial here: a numerator of degree
 /// `2 · MAX_TERMS + 1` (pairs with a cubic numerator).
-const MAX_COEFFS: usize = 2 * MAX_TERMS + 2;
+pub(crate) const MAX_COEFFS: usize = 2 * MAX_TERMS + 2;
 
 /// A polynomial with real coefficients (ascending powers), on the stack.
 #[derive(Debug, Clone, Copy)]
-struct Poly {
+pub(crate) struct Poly {
     c: [f64; MAX_COEFFS],
     len: usize,
 }
 
 impl Poly {
-    fn constant(x: f64) -> Self {
+    pub(crate) fn constant(x: f64) -> Self {
         let mut c = [0.0; MAX_COEFFS];
         c[0] = x;
         Poly { c, len: 1 }
     }
 
-    fn coefficients(&self) -> &[f64] {
+    /// The polynomial of the coefficients' magnitudes.
+    pub(crate) fn abs(&self) -> Self {
+        let mut p = *self;
+        for c in &mut p.c {
+            *c = c.abs();
+        }
+        p
+    }
+
+    pub(crate) fn coefficients(&self) -> &[f64] {
         &self.c[..self.len]
     }
 
     /// `self ← self · q`; `false` past [`MAX_COEFFS`].
-    fn times(&mut self, q: &[f64]) -> bool {
+    pub(crate) fn times(&mut self, q: &[f64]) -> bool {
         let len = self.len + q.len() - 1;
         if len > MAX_COEFFS {
             return false;
@@ -70,7 +79,7 @@ impl Poly {
     }
 
     /// `self ← self + p · q` (`q` short); `false` past [`MAX_COEFFS`].
-    fn add_product(&mut self, p: &Poly, q: &[f64]) -> bool {
+    pub(crate) fn add_product(&mut self, p: &Poly, q: &[f64]) -> bool {
         let len = p.len + q.len() - 1;
         if len > MAX_COEFFS {
             return false;
@@ -83,6 +92,81 @@ impl Poly {
         self.len = self.len.max(len);
         true
     }
+}
+
+/// A polynomial with double-double coefficients `hi + lo` (ascending
+/// powers), for coefficients formed to about `ε²` of their magnitudes: each
+/// product `hi · y` is split exactly into its rounded value and error (a
+/// fused multiply-add), each sum into its rounded value and error (Knuth's
+/// two-sum), and the errors gather in `lo`. One operation errs by at most
+/// about `2 ε²` of the magnitudes it combines.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DdPoly {
+    hi: [f64; MAX_COEFFS],
+    lo: [f64; MAX_COEFFS],
+    len: usize,
+}
+
+impl DdPoly {
+    pub(crate) fn constant(x: f64) -> Self {
+        let mut p = DdPoly {
+            hi: [0.0; MAX_COEFFS],
+            lo: [0.0; MAX_COEFFS],
+            len: 1,
+        };
+        p.hi[0] = x;
+        p
+    }
+
+    /// `self · q` for double coefficients `q`; `None` past [`MAX_COEFFS`].
+    pub(crate) fn times(&self, q: &[f64]) -> Option<Self> {
+        let len = self.len + q.len() - 1;
+        if q.is_empty() || len > MAX_COEFFS {
+            return None;
+        }
+        let mut r = DdPoly::constant(0.0);
+        r.len = len;
+        for i in 0..self.len {
+            let (hi, lo) = (self.hi[i], self.lo[i]);
+            for (j, &y) in q.iter().enumerate() {
+                let p = hi * y;
+                let e = hi.mul_add(y, -p);
+                let (s, t) = two_sum(r.hi[i + j], p);
+                r.hi[i + j] = s;
+                r.lo[i + j] += t + e + lo * y;
+            }
+        }
+        Some(r)
+    }
+
+    /// `self − other`.
+    pub(crate) fn minus(&self, other: &Self) -> Self {
+        let mut r = *self;
+        r.len = self.len.max(other.len);
+        for i in 0..other.len {
+            let (s, t) = two_sum(r.hi[i], -other.hi[i]);
+            r.hi[i] = s;
+            r.lo[i] += t - other.lo[i];
+        }
+        r
+    }
+
+    /// The coefficients rounded to doubles.
+    pub(crate) fn rounded(&self) -> Poly {
+        let mut p = Poly::constant(0.0);
+        for (c, (hi, lo)) in p.c.iter_mut().zip(self.hi.iter().zip(&self.lo)) {
+            *c = hi + lo;
+        }
+        p.len = self.len;
+        p
+    }
+}
+
+/// `a + b` as its rounded value and its exact error (Knuth's two-sum).
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
 }
 
 /// Most coefficients of one half (even or odd powers).
@@ -165,6 +249,23 @@ impl Rational {
                 return None;
             }
         }
+        // At most eight roundings per term in forming the coefficients (a
+        // product with a short factor and an addition in each of the two
+        // updates of N).
+        Self::from_polynomials((&num, &num_abs), (&den, &den_abs), 8 * terms.len())
+    }
+
+    /// `N / D` from the polynomials `num`, `den` (ascending powers of `s`)
+    /// and magnitude polynomials `Ñ`, `D̃` that bound the coefficients' own
+    /// rounding: each coefficient within `γ_roundings` times the
+    /// magnitude's (`roundings` the longest chain of roundings behind one).
+    /// `None` for coefficients that are not finite.
+    pub(crate) fn from_polynomials(
+        (num, num_abs): (&Poly, &Poly),
+        (den, den_abs): (&Poly, &Poly),
+        roundings: usize,
+    ) -> Option<Self> {
+        let (mut num, mut num_abs) = (*num, *num_abs);
         // Exact zeros at the top (a numerator of lower degree) cost Horner
         // steps for nothing.
         while num_abs.len > 1 && num_abs.c[num_abs.len - 1] == 0.0 {
@@ -172,16 +273,15 @@ impl Rational {
             num_abs.len -= 1;
         }
         let finite = |p: &Poly| p.coefficients().iter().all(|x| x.is_finite());
-        if !(finite(&num) && finite(&num_abs) && finite(&den) && finite(&den_abs)) {
+        if !(finite(&num) && finite(&num_abs) && finite(den) && finite(den_abs)) {
             return None;
         }
-        // The longest chain of roundings behind one value: at most eight per
-        // term in forming the coefficients (a product with a short factor
-        // and an addition in each of the two updates of N), two per Horner
-        // step in u, four in recombining and squaring and three in the
-        // reciprocal of |D|² (shared by two frequencies); doubled for margin.
+        // The longest chain of roundings behind one value: those of the
+        // coefficients, two per Horner step in u, four in recombining and
+        // squaring and three in the reciprocal of |D|² (shared by two
+        // frequencies); doubled for margin.
         let degree = num.len.max(den.len);
-        let k = 2 * (8 * terms.len() + 2 * degree + 7);
+        let k = 2 * (roundings + 2 * degree + 7);
         let ke = k as f64 * f64::EPSILON;
         let mut table = [[0.0; COLUMNS]; HALF];
         split_into(&mut table, num.coefficients(), N_EVEN, N_ODD, true);

@@ -106,6 +106,10 @@ fn check_against_direct(name: &str, sys: &System, freqs: &[f64]) {
     // one that always decomposes.
     check_planner_against_direct(name, sys, freqs, &FrequencyResponse::new(sys).unwrap());
     check_planner_against_direct(name, sys, freqs, &FrequencyResponse::modal(sys).unwrap());
+    // A grid long enough for the planner's faster routes: a short chain's
+    // rational function (displacements), the decomposition (the rest).
+    let dense = log_grid(freqs[0], freqs[freqs.len() - 1], 1500);
+    check_planner_against_direct(name, sys, &dense, &FrequencyResponse::new(sys).unwrap());
 }
 
 fn check_planner_against_direct(name: &str, sys: &System, freqs: &[f64], frf: &FrequencyResponse) {
@@ -119,6 +123,15 @@ fn check_planner_against_direct(name: &str, sys: &System, freqs: &[f64], frf: &F
                 "{name} {input}->{out}: {err:e} ({:?})",
                 frf.method()
             );
+        }
+        if sys.n_dofs() > 1 {
+            let (first, last) = (&sys.dof_labels[0], &sys.dof_labels[sys.n_dofs() - 1]);
+            let a = frf
+                .relative_transmissibility(input, last, first, freqs)
+                .unwrap();
+            let b = direct_relative_transmissibility(sys, input, last, first, freqs).unwrap();
+            let err = max_rel(&a, &b);
+            assert!(err < 1e-9, "{name} {input}->{last} rel. {first}: {err:e}");
         }
         let a = frf.apparent_mass(input, freqs).unwrap();
         let b = direct_apparent_mass(sys, input, freqs).unwrap();

@@ -40,6 +40,7 @@
 //! one-frequency elimination, whose verdict stands.
 
 use super::BandSystem;
+use crate::rational::{DdPoly, Poly, Rational};
 
 /// Rows between two range checks of the recurrence state.
 const CHECK_EVERY: usize = 8;
@@ -129,6 +130,106 @@ impl Chain {
         // coupling mass can cancel it.
         let least = b.least_stiffness.max(lo * b.least_damping);
         diagonal && size(b.coupling) <= MOST_COUPLING && least >= LEAST_COUPLING
+    }
+}
+
+/// Least size of a coefficient of the magnitude recurrences that
+/// [`Chain::rational`] accepts (`2^-800`): the error parts of its
+/// double-double coefficients then stay clear of gradual underflow.
+const LEAST_COEFFICIENT: f64 = 1.499_696_813_895_631e-241; // 2⁻⁸⁰⁰
+
+/// Most rows of a chain [`Chain::rational`] takes: its denominator, of
+/// degree `2 n`, then fills [`Rational`]'s coefficients.
+pub(crate) const RATIONAL_ROWS: usize = 8;
+
+/// `p` without its trailing zero coefficients (at least one kept): a
+/// coupling without mass or damping, a weight without `q`, raise no degree.
+fn trimmed(p: &[f64]) -> &[f64] {
+    let len = p.iter().rposition(|&c| c != 0.0).map_or(1, |i| i + 1);
+    &p[..len]
+}
+
+impl Chain {
+    /// The readout `f Sₙ₋₁ / θₙ₋₁` as one rational function `N(s) / D(s)`
+    /// of `s = iω`, for [`crate::rational`]'s evaluation with its rounding
+    /// bound: the recurrences of the module notes on polynomials (`aₖ = K +
+    /// s C + s² M` of the diagonal, `βₖ` of the coupling likewise, `wₖ = p +
+    /// s q`, `f = fk + s fc`), with double-double coefficients.
+    ///
+    /// The same recurrences on the magnitudes of the entries (every sign
+    /// `+`) give polynomials `θ̃`, `S̃` of non-negative coefficients that
+    /// bound each coefficient's terms. One double-double operation errs by
+    /// at most about `2 ε²` of the magnitudes it combines, and a row takes
+    /// at most ten in a chain, so a coefficient of `N` or `D` formed over
+    /// `n` rows is within `(20 n + 4) ε²` of `f S̃` or `θ̃` (four for the
+    /// product with `f`), before its rounding to a double. The magnitude
+    /// polynomials the bound takes are `|c| + κ c̃` with `κ` that loss over
+    /// the least `γ` of [`Rational`] (at least `20 ε`), halved for margin.
+    ///
+    /// `None` for a chain of more than [`RATIONAL_ROWS`] rows (past [`Rational`]'s degrees),
+    /// coefficients that are not finite, or a non-zero magnitude
+    /// coefficient below `2^-800`.
+    pub(crate) fn rational(&self) -> Option<Rational> {
+        if self.rows.len() > RATIONAL_ROWS {
+            return None;
+        }
+        let one = (DdPoly::constant(1.0), Poly::constant(1.0));
+        let zero = (DdPoly::constant(0.0), Poly::constant(0.0));
+        // (θₖ, θ̃ₖ), (θₖ₋₁, θ̃ₖ₋₁) and (Sₖ, S̃ₖ), from k = −1.
+        let (mut theta, mut before, mut s) = (one, zero, zero);
+        for r in &self.rows {
+            let a = trimmed(&[r.dk, r.dc, r.dm]).to_vec();
+            let b = trimmed(&[r.bk, r.bc, r.bm]).to_vec();
+            let w = trimmed(&[r.p, r.q]).to_vec();
+            let abs = |v: &[f64]| v.iter().map(|x| x.abs()).collect::<Vec<_>>();
+            let (a_abs, b_abs, w_abs) = (abs(&a), abs(&b), abs(&w));
+            // θₖ = aₖ θₖ₋₁ − βₖ (βₖ θₖ₋₂), and on the magnitudes with `+`.
+            let next = theta.0.times(&a)?.minus(&before.0.times(&b)?.times(&b)?);
+            let mut next_abs = theta.1;
+            let mut coupled = before.1;
+            let grown = next_abs.times(&a_abs)
+                && coupled.times(&b_abs)
+                && next_abs.add_product(&coupled, &b_abs);
+            // Sₖ = wₖ θₖ₋₁ − βₖ Sₖ₋₁.
+            let coupled_s = s.0.times(&b)?;
+            let mut s_abs = s.1;
+            let mut grown = grown && s_abs.times(&b_abs);
+            let s_next = if r.reads {
+                grown = grown && s_abs.add_product(&theta.1, &w_abs);
+                theta.0.times(&w)?.minus(&coupled_s)
+            } else {
+                DdPoly::constant(0.0).minus(&coupled_s)
+            };
+            if !grown {
+                return None;
+            }
+            before = theta;
+            theta = (next, next_abs);
+            s = (s_next, s_abs);
+        }
+        let f = trimmed(&[self.fk, self.fc]).to_vec();
+        let f_abs: Vec<f64> = f.iter().map(|x| x.abs()).collect();
+        let num = s.0.times(&f)?.rounded();
+        let mut num_bound = s.1;
+        if !num_bound.times(&f_abs) {
+            return None;
+        }
+        let (den, den_bound) = (theta.0.rounded(), theta.1);
+        let tiny = |p: &Poly| {
+            p.coefficients()
+                .iter()
+                .any(|&c| c != 0.0 && c < LEAST_COEFFICIENT)
+        };
+        if tiny(&num_bound) || tiny(&den_bound) {
+            return None;
+        }
+        let kappa = (20 * self.rows.len() + 4) as f64 * f64::EPSILON / 10.0;
+        let (mut num_abs, mut den_abs) = (num.abs(), den.abs());
+        if !(num_abs.add_product(&num_bound, &[kappa]) && den_abs.add_product(&den_bound, &[kappa]))
+        {
+            return None;
+        }
+        Rational::from_polynomials((&num, &num_abs), (&den, &den_abs), 1)
     }
 }
 
@@ -897,5 +998,248 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The chain's rational function at `omegas` on the scalar instruction
+    /// set, with the rounding bound at each frequency's own magnitudes:
+    /// values and verdicts (trusted to the modal sum's limit).
+    fn rational_values(r: &Rational, omegas: &[f64]) -> Vec<Option<C64>> {
+        let half_limit2 = 0.25 * crate::frf::CANCELLATION_LIMIT.powi(2);
+        omegas
+            .iter()
+            .map(|&w| {
+                let simd = pulp::Scalar::new();
+                let ([re], [im], [ok]) = crate::rational::values::<_, 1, true>(
+                    simd,
+                    r,
+                    [w],
+                    half_limit2,
+                    0.0,
+                    (0.0, 0.0),
+                );
+                ok.then_some(C64::new(re, im))
+            })
+            .collect()
+    }
+
+    /// The readout of `sys` (first base, DoF `read`, or the base force for
+    /// `None`) as the chain's rational function.
+    fn chain_rational(sys: &System, read: Option<usize>) -> Option<(Rational, Vec<f64>, Vec<f64>)> {
+        let n = sys.n_dofs();
+        let band = BandSystem::new(sys);
+        let kb: Vec<f64> = sys.input_stiffness.column(0).iter().copied().collect();
+        let cb: Vec<f64> = sys.input_damping.column(0).iter().copied().collect();
+        let (p, q): (Vec<f64>, Vec<f64>) = match read {
+            Some(i) => (
+                (0..n).map(|j| f64::from(u8::from(i == j))).collect(),
+                vec![0.0; n],
+            ),
+            None => (
+                kb.iter().map(|k| -k).collect(),
+                cb.iter().map(|c| -c).collect(),
+            ),
+        };
+        let chain = band
+            .chain(&kb, &cb, &p, &q)
+            .expect("a chain driven at an end");
+        chain.rational().map(|r| (r, p, q))
+    }
+
+    /// The rational function of short chains (one to eight bodies, numbered
+    /// from either end, with and without coupling mass; a DoF, a relative
+    /// displacement and the base force) equals the dense LU solution to
+    /// 1e-10 at every frequency its bound trusts, 45 frequencies from 0.7 Hz
+    /// to ~830 Hz, and it trusts most of them; the 4-body chain it trusts at
+    /// every one of 2000 frequencies of 0.1–50 Hz (the planner's benchmark
+    /// grid). Chains of nine bodies have none.
+    #[test]
+    fn chain_rational_equals_dense_lu_where_it_is_trusted() {
+        let omegas: Vec<f64> = (0..45)
+            .map(|i| 2.0 * std::f64::consts::PI * 0.7 * 1.17f64.powi(i))
+            .collect();
+        let mut mass8 = chain(8);
+        for i in 0..7 {
+            let m = 0.1 * mass8.mass[(i, i)].min(mass8.mass[(i + 1, i + 1)]);
+            mass8.mass[(i, i + 1)] = m;
+            mass8.mass[(i + 1, i)] = m;
+        }
+        let (mut trusted, mut total) = (0, 0);
+        for sys in [chain(1), chain(2), chain(4), chain(8), top_down(), mass8] {
+            let n = sys.n_dofs();
+            let mut reads: Vec<Option<usize>> = vec![Some(0), Some(n - 1), Some(n / 2), None];
+            reads.dedup();
+            for read in reads {
+                let (r, p, q) = chain_rational(&sys, read).expect("a rational function");
+                for (w, v) in omegas.iter().zip(rational_values(&r, &omegas)) {
+                    total += 1;
+                    let Some(v) = v else { continue };
+                    trusted += 1;
+                    let want = functional(&dense(&sys, *w), &p, &q, *w);
+                    assert!(
+                        (v - want).norm() <= 1e-10 * want.norm(),
+                        "n = {n}, read {read:?}, ω = {w}: {v} vs {want}"
+                    );
+                }
+            }
+        }
+        assert!(trusted * 10 >= total * 9, "{trusted} of {total} trusted");
+        let sys = chain(4);
+        let (r, _, _) = chain_rational(&sys, Some(3)).unwrap();
+        let grid: Vec<f64> = (0..2000)
+            .map(|i| 2.0 * std::f64::consts::PI * (0.1 + 49.9 * i as f64 / 1999.0))
+            .collect();
+        let values = rational_values(&r, &grid);
+        assert!(
+            values.iter().all(Option::is_some),
+            "4-body chain: every frequency trusted"
+        );
+        assert!(chain_rational(&chain(9), Some(8)).is_none());
+    }
+
+    /// A pseudo-random chain of `n` bodies: masses 0.1–100 kg, stiffnesses
+    /// 1e2–1e8 N/m and dampings 0–1e3 N·s/m spread over decades (so that
+    /// forming the coefficients cancels heavily), driven at body 0.
+    fn random_chain(n: usize, seed: &mut u64) -> System {
+        let mut next = || {
+            *seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (*seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let bodies: Vec<(String, f64)> = (0..n)
+            .map(|i| (format!("r{i}"), 10f64.powf(3.0 * next() - 1.0)))
+            .collect();
+        let mut links: Vec<(String, String, f64, f64)> = Vec::new();
+        for i in 0..n {
+            let below = if i == 0 {
+                "seat".to_string()
+            } else {
+                format!("r{}", i - 1)
+            };
+            let damping = if next() < 0.2 {
+                0.0
+            } else {
+                10f64.powf(3.0 * next())
+            };
+            links.push((
+                format!("r{i}"),
+                below,
+                10f64.powf(2.0 + 6.0 * next()),
+                damping,
+            ));
+        }
+        let bodies: Vec<(&str, f64)> = bodies.iter().map(|(n, m)| (n.as_str(), *m)).collect();
+        let links: Vec<(&str, &str, f64, f64)> = links
+            .iter()
+            .map(|(a, b, k, c)| (a.as_str(), b.as_str(), *k, *c))
+            .collect();
+        model(&["seat"], &bodies, &links)
+    }
+
+    /// A double-double number `hi + lo`, for the reference readout.
+    #[derive(Clone, Copy)]
+    struct Dd(f64, f64);
+
+    impl Dd {
+        fn add(self, o: Dd) -> Dd {
+            let s = self.0 + o.0;
+            let v = s - self.0;
+            let e = (self.0 - (s - v)) + (o.0 - v) + self.1 + o.1;
+            let hi = s + e;
+            Dd(hi, e - (hi - s))
+        }
+        fn mul(self, o: Dd) -> Dd {
+            let p = self.0 * o.0;
+            let e = self.0.mul_add(o.0, -p) + (self.0 * o.1 + self.1 * o.0);
+            let hi = p + e;
+            Dd(hi, e - (hi - p))
+        }
+        fn neg(self) -> Dd {
+            Dd(-self.0, -self.1)
+        }
+    }
+
+    /// A complex double-double number.
+    #[derive(Clone, Copy)]
+    struct Cdd(Dd, Dd);
+
+    impl Cdd {
+        fn add(self, o: Cdd) -> Cdd {
+            Cdd(self.0.add(o.0), self.1.add(o.1))
+        }
+        fn mul(self, o: Cdd) -> Cdd {
+            Cdd(
+                self.0.mul(o.0).add(self.1.mul(o.1).neg()),
+                self.0.mul(o.1).add(self.1.mul(o.0)),
+            )
+        }
+        fn neg(self) -> Cdd {
+            Cdd(self.0.neg(), self.1.neg())
+        }
+    }
+
+    /// The readout of `chain` at `ω` by its recurrences in complex
+    /// double-double arithmetic at that frequency (a second method: no
+    /// polynomial is formed), rounded to a double by one last division:
+    /// within a few `ε` of the exact readout of the stored entries, however
+    /// much the recurrence cancels.
+    fn readout_dd(chain: &Chain, w: f64) -> C64 {
+        let d = |x: f64| Dd(x, 0.0);
+        let s = Cdd(d(0.0), d(w));
+        // k + s c + s² m at s = iω.
+        let poly = |k: f64, c: f64, m: f64| {
+            Cdd(d(k), d(0.0)).add(s.mul(Cdd(d(c), d(0.0)).add(s.mul(Cdd(d(m), d(0.0))))))
+        };
+        let zero = Cdd(d(0.0), d(0.0));
+        let (mut theta, mut before, mut sum) = (Cdd(d(1.0), d(0.0)), zero, zero);
+        for r in &chain.rows {
+            let (a, b) = (poly(r.dk, r.dc, r.dm), poly(r.bk, r.bc, r.bm));
+            let next = a.mul(theta).add(b.mul(b).mul(before).neg());
+            sum = poly(r.p, r.q, 0.0).mul(theta).add(b.mul(sum).neg());
+            (before, theta) = (theta, next);
+        }
+        let num = poly(chain.fk, chain.fc, 0.0).mul(sum);
+        let round = |z: Cdd| C64::new(z.0.0 + z.0.1, z.1.0 + z.1.1);
+        round(num) / round(theta)
+    }
+
+    /// The rounding bound is honest where forming the coefficients cancels:
+    /// on 60 pseudo-random chains of 2–8 bodies whose stiffnesses differ by
+    /// up to 1e6, at 40 frequencies of 0.05 Hz–2 kHz, every value the bound
+    /// trusts equals the readout by the recurrences in double-double at that
+    /// frequency to 1.2e-11, the accepted error with room for the
+    /// reference's own rounding; the bound refuses some frequencies and
+    /// trusts most. (Double-precision references, the continuants or a
+    /// dense LU, are themselves off by up to 3e-11 on these chains.)
+    #[test]
+    fn chain_rational_bound_holds_under_cancellation() {
+        let omegas: Vec<f64> = (0..40)
+            .map(|i| 2.0 * std::f64::consts::PI * 0.05 * 1.31f64.powi(i))
+            .collect();
+        let mut seed = 0x5EED;
+        let (mut trusted, mut total) = (0, 0);
+        for case in 0..60 {
+            let n = 2 + case % 7;
+            let sys = random_chain(n, &mut seed);
+            let (r, p, q) = chain_rational(&sys, Some(n - 1)).expect("a rational function");
+            let band = BandSystem::new(&sys);
+            let kb: Vec<f64> = sys.input_stiffness.column(0).iter().copied().collect();
+            let cb: Vec<f64> = sys.input_damping.column(0).iter().copied().collect();
+            let chain = band.chain(&kb, &cb, &p, &q).unwrap();
+            let want: Vec<C64> = omegas.iter().map(|&w| readout_dd(&chain, w)).collect();
+            for (l, v) in rational_values(&r, &omegas).into_iter().enumerate() {
+                total += 1;
+                let Some(v) = v else { continue };
+                trusted += 1;
+                assert!(
+                    (v - want[l]).norm() <= 1.2e-11 * want[l].norm(),
+                    "case {case} (n = {n}), ω = {}: {v} vs {}",
+                    omegas[l],
+                    want[l]
+                );
+            }
+        }
+        assert!(trusted < total, "some frequencies refused");
+        assert!(trusted * 2 >= total, "{trusted} of {total} trusted");
     }
 }
