@@ -581,7 +581,10 @@ impl FrequencyResponse {
         input: &str,
     ) -> Result<Vec<C64>> {
         check_freqs(freqs_hz)?;
-        let rigid = is_rigid(&self.sys, &self.influence, b);
+        // Only the base-force quantities depend on whether the base carries
+        // the system rigidly.
+        let displacement = matches!(quantity, Quantity::Displacement { .. });
+        let rigid = !displacement && is_rigid(&self.sys, &self.influence, b);
         let (terms, condition) = match self.route(b, quantity, freqs_hz.len()) {
             Route::Plan(p) if p.method == FrfMethod::Modal => {
                 let r = p.residues(&self.sys, &self.influence, b, quantity, rigid);

@@ -497,35 +497,50 @@ impl ModalTerms {
 /// The work space of [`ModalTerms::evaluate_block`], reused from block to
 /// block: each term's error polynomial, and the values and verdicts of one
 /// block before they are written out.
-#[derive(Debug)]
+#[derive(Debug, Default)]
 pub(crate) struct BlockScratch {
     errors: Vec<ErrorTerm>,
     /// Which terms (their [`ModalTerms::id`]) and `ε·cond` (bits) `errors`
     /// belongs to.
     errors_key: Option<(u64, u64)>,
-    re: Box<[f64; BLOCK]>,
-    im: Box<[f64; BLOCK]>,
-    good: Box<[f64; BLOCK]>,
-    near: Box<[f64; BLOCK]>,
-    /// The rational route's values and verdicts.
-    tf_re: Box<[f64; BLOCK]>,
-    tf_im: Box<[f64; BLOCK]>,
-    tf_good: Box<[f64; BLOCK]>,
+    /// Made on first use (a rational function that clears every block at
+    /// once needs none).
+    arrays: Option<Box<BlockArrays>>,
 }
 
-impl Default for BlockScratch {
-    fn default() -> Self {
-        BlockScratch {
-            errors: Vec::new(),
-            errors_key: None,
-            re: Box::new([0.0; BLOCK]),
-            im: Box::new([0.0; BLOCK]),
-            good: Box::new([0.0; BLOCK]),
-            near: Box::new([0.0; BLOCK]),
-            tf_re: Box::new([0.0; BLOCK]),
-            tf_im: Box::new([0.0; BLOCK]),
-            tf_good: Box::new([0.0; BLOCK]),
-        }
+/// The values and verdicts of one block before they are written out.
+#[derive(Debug)]
+struct BlockArrays {
+    re: [f64; BLOCK],
+    im: [f64; BLOCK],
+    good: [f64; BLOCK],
+    near: [f64; BLOCK],
+    /// The rational route's values and verdicts.
+    tf_re: [f64; BLOCK],
+    tf_im: [f64; BLOCK],
+    tf_good: [f64; BLOCK],
+}
+
+impl BlockScratch {
+    /// The error polynomials and the block arrays (made now if they were
+    /// not yet).
+    fn parts(&mut self) -> (&mut Vec<ErrorTerm>, &mut BlockArrays) {
+        let arrays = self.arrays.get_or_insert_with(|| {
+            Box::new(BlockArrays {
+                re: [0.0; BLOCK],
+                im: [0.0; BLOCK],
+                good: [0.0; BLOCK],
+                near: [0.0; BLOCK],
+                tf_re: [0.0; BLOCK],
+                tf_im: [0.0; BLOCK],
+                tf_good: [0.0; BLOCK],
+            })
+        });
+        (&mut self.errors, arrays)
+    }
+
+    fn arrays(&mut self) -> &mut BlockArrays {
+        self.parts().1
     }
 }
 
@@ -625,7 +640,7 @@ impl BlockSums<'_> {
             let len = self.freqs.len();
             for (t, &g) in self.trust[..len]
                 .iter_mut()
-                .zip(&self.scratch.tf_good[..len])
+                .zip(&self.scratch.arrays().tf_good[..len])
             {
                 *t = if g > 0.5 {
                     Trust::Value
@@ -648,8 +663,11 @@ impl BlockSums<'_> {
         let len = self.freqs.len();
         let mut every = true;
         for l in 0..len {
-            if self.scratch.tf_good[l] > 0.5 {
-                self.sums[l] = C64::new(self.scratch.tf_re[l], self.scratch.tf_im[l]);
+            if self.scratch.arrays().tf_good[l] > 0.5 {
+                self.sums[l] = C64::new(
+                    self.scratch.arrays().tf_re[l],
+                    self.scratch.arrays().tf_im[l],
+                );
                 self.trust[l] = Trust::Value;
             }
             every &= self.trust[l] == Trust::Value;
@@ -667,7 +685,8 @@ impl BlockSums<'_> {
 #[inline(always)]
 fn rational_block<S: pulp::Simd>(simd: S, r: &Rational, op: &mut BlockSums<'_>) -> bool {
     let ceilings = r.magnitude_ceiling(op.w_max);
-    if rational_block_with::<S, false>(simd, r, op, ceilings)
+    if rational_block_extents(simd, r, op, ceilings)
+        || rational_block_with::<S, false>(simd, r, op, ceilings)
         || rational_block_with::<S, true>(simd, r, op, ceilings)
     {
         return true;
@@ -675,15 +694,75 @@ fn rational_block<S: pulp::Simd>(simd: S, r: &Rational, op: &mut BlockSums<'_>) 
     // Some frequency not trusted: the values are kept for the overlay after
     // the term-by-term sums overwrite the result.
     let len = op.freqs.len();
+    let arrays = op.scratch.arrays();
     for ((v, re), im) in op
         .sums
         .iter()
-        .zip(&mut op.scratch.tf_re[..len])
-        .zip(&mut op.scratch.tf_im[..len])
+        .zip(&mut arrays.tf_re[..len])
+        .zip(&mut arrays.tf_im[..len])
     {
         (*re, *im) = (v.re, v.im);
     }
     false
+}
+
+/// [`rational_block`] with one verdict for the whole block, from the
+/// extents of its values ([`rational::Extents`]) and the ceilings
+/// `ceilings`: the values go straight into the result, and only when the
+/// block passes is it trusted (otherwise the caller decides per frequency).
+/// The last vector is padded with the block's last frequency, so that
+/// missing lanes take no part in the extents.
+#[inline(always)]
+fn rational_block_extents<S: pulp::Simd>(
+    simd: S,
+    r: &Rational,
+    op: &mut BlockSums<'_>,
+    ceilings: (f64, f64),
+) -> bool {
+    let lanes = S::F64_LANES;
+    assert!(lanes <= MAX_LANES, "{lanes} lanes");
+    let to_w = simd.splat_f64s(op.to_omega);
+    let len = op.freqs.len();
+    let (full, tail) = S::as_simd_f64s(op.freqs);
+    let nh = full.len() * lanes;
+    let mut extents = rational::Extents::new(simd);
+    let size = if lanes == MAX_LANES { 4 } else { 2 };
+    let grouped = full.len() / size * size;
+    let sums = &mut op.sums[..];
+    for k in (0..grouped).step_by(size) {
+        if size == 4 {
+            let w: [S::f64s; 4] = core::array::from_fn(|p| simd.mul_f64s(full[k + p], to_w));
+            let (hr, hi) = rational::values_extents::<S, 4>(simd, r, w, &mut extents);
+            for p in 0..4 {
+                let at = (k + p) * lanes;
+                store_complex::<S>(&mut sums[at..at + lanes], hr[p], hi[p]);
+            }
+        } else {
+            let w: [S::f64s; 2] = core::array::from_fn(|p| simd.mul_f64s(full[k + p], to_w));
+            let (hr, hi) = rational::values_extents::<S, 2>(simd, r, w, &mut extents);
+            for p in 0..2 {
+                let at = (k + p) * lanes;
+                store_complex::<S>(&mut sums[at..at + lanes], hr[p], hi[p]);
+            }
+        }
+    }
+    for (k, &f) in full.iter().enumerate().skip(grouped) {
+        let w = [simd.mul_f64s(f, to_w)];
+        let ([hr], [hi]) = rational::values_extents::<S, 1>(simd, r, w, &mut extents);
+        store_complex::<S>(&mut sums[k * lanes..(k + 1) * lanes], hr, hi);
+    }
+    if let Some(&last) = tail.last() {
+        let mut pad = [last; MAX_LANES];
+        pad[..tail.len()].copy_from_slice(tail);
+        let w = [simd.mul_f64s(simd.partial_load_f64s(&pad[..lanes]), to_w)];
+        let ([hr], [hi]) = rational::values_extents::<S, 1>(simd, r, w, &mut extents);
+        store_complex::<S>(&mut sums[nh..len], hr, hi);
+    }
+    if !extents.trusted(simd, r, 0.25 * op.limit2, op.block_bound, ceilings) {
+        return false;
+    }
+    op.trust[..len].fill(Trust::Value);
+    true
 }
 
 /// [`rational_block`] with the magnitude polynomials at each frequency
@@ -706,7 +785,7 @@ fn rational_block_with<S: pulp::Simd, const MAGNITUDES: bool>(
     let nh = full.len() * lanes;
     let mut every = one;
     {
-        let (good_h, _) = S::as_mut_simd_f64s(&mut op.scratch.tf_good[..nh]);
+        let (good_h, _) = S::as_mut_simd_f64s(&mut op.scratch.arrays().tf_good[..nh]);
         // Several vectors at a time (four with AVX-512's 32 registers, two
         // otherwise), so that their dependency chains overlap and two share
         // a division; the rest one at a time.
@@ -748,7 +827,7 @@ fn rational_block_with<S: pulp::Simd, const MAGNITUDES: bool>(
         let g = simd.select_f64s(simd.or_m64s(ok, missing), one, zero);
         every = simd.min_f64s(every, g);
         store_complex::<S>(&mut op.sums[nh..len], hr, hi);
-        simd.partial_store_f64s(&mut op.scratch.tf_good[nh..len], g);
+        simd.partial_store_f64s(&mut op.scratch.arrays().tf_good[nh..len], g);
     }
     if simd.reduce_min_f64s(every) <= 0.5 {
         return false;
@@ -867,14 +946,10 @@ fn block_sums<S: pulp::Simd, const CHECKED: bool, const NEAR: bool, const ERR: b
         ref mut scratch,
         ..
     } = *op;
-    let BlockScratch {
-        errors,
-        re,
-        im,
-        good,
-        near,
-        ..
-    } = &mut **scratch;
+    let (errors, arrays) = scratch.parts();
+    let BlockArrays {
+        re, im, good, near, ..
+    } = arrays;
     let lanes = S::F64_LANES;
     assert!(lanes <= MAX_LANES, "{lanes} lanes");
     let one = simd.splat_f64s(1.0);
@@ -1340,7 +1415,7 @@ mod tests {
             let sums = &mut sums[..w.len()];
             let mut op = terms.block_op(w, 1.0, 1e-16, 1e-11, sums, &mut trust, &mut scratch);
             pulp::WithSimd::with_simd(Op(r, &mut op), simd);
-            count += op.scratch.tf_good[..w.len()]
+            count += op.scratch.arrays().tf_good[..w.len()]
                 .iter()
                 .filter(|&&g| g > 0.5)
                 .count();

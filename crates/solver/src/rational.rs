@@ -118,37 +118,36 @@ impl DdPoly {
         p
     }
 
-    /// `self · q` for double coefficients `q`; `None` past [`MAX_COEFFS`].
-    pub(crate) fn times(&self, q: &[f64]) -> Option<Self> {
-        let len = self.len + q.len() - 1;
-        if q.is_empty() || len > MAX_COEFFS {
-            return None;
-        }
-        let mut r = DdPoly::constant(0.0);
-        r.len = len;
-        for i in 0..self.len {
-            let (hi, lo) = (self.hi[i], self.lo[i]);
-            for (j, &y) in q.iter().enumerate() {
-                let p = hi * y;
-                let e = hi.mul_add(y, -p);
-                let (s, t) = two_sum(r.hi[i + j], p);
-                r.hi[i + j] = s;
-                r.lo[i + j] += t + e + lo * y;
-            }
-        }
-        Some(r)
+    /// `out ← self · q` for double coefficients `q`; `false` past
+    /// [`MAX_COEFFS`].
+    #[inline(always)]
+    pub(crate) fn times_into(&self, q: &[f64], out: &mut Self) -> bool {
+        out.hi = [0.0; MAX_COEFFS];
+        out.lo = [0.0; MAX_COEFFS];
+        out.len = 1;
+        out.add_product(self, q, 1.0)
     }
 
-    /// `self − other`.
-    pub(crate) fn minus(&self, other: &Self) -> Self {
-        let mut r = *self;
-        r.len = self.len.max(other.len);
-        for i in 0..other.len {
-            let (s, t) = two_sum(r.hi[i], -other.hi[i]);
-            r.hi[i] = s;
-            r.lo[i] += t - other.lo[i];
+    /// `self ← self + sign · p · q` for double coefficients `q` and `sign`
+    /// ±1; `false` past [`MAX_COEFFS`].
+    #[inline(always)]
+    pub(crate) fn add_product(&mut self, p: &Self, q: &[f64], sign: f64) -> bool {
+        let len = p.len + q.len() - 1;
+        if q.is_empty() || len > MAX_COEFFS {
+            return false;
         }
-        r
+        for i in 0..p.len {
+            let (hi, lo) = (sign * p.hi[i], sign * p.lo[i]);
+            for (j, &y) in q.iter().enumerate() {
+                let x = hi * y;
+                let e = hi.mul_add(y, -x);
+                let (s, t) = two_sum(self.hi[i + j], x);
+                self.hi[i + j] = s;
+                self.lo[i + j] += t + e + lo * y;
+            }
+        }
+        self.len = self.len.max(len);
+        true
     }
 
     /// The coefficients rounded to doubles.
@@ -163,6 +162,7 @@ impl DdPoly {
 }
 
 /// `a + b` as its rounded value and its exact error (Knuth's two-sum).
+#[inline(always)]
 fn two_sum(a: f64, b: f64) -> (f64, f64) {
     let s = a + b;
     let bb = s - a;
@@ -209,7 +209,10 @@ pub(crate) struct Rational {
     /// (columns `N_EVEN` … `DA_ODD`), zero past a polynomial's degree, so
     /// that one Horner loop runs all eight at once.
     table: [[f64; COLUMNS]; HALF],
-    /// Rows in use.
+    /// Rows in use: by the numerator's columns (`N`, `Ñ`), by the
+    /// denominator's (`D`, `D̃`), and the more of the two.
+    num_rows: usize,
+    den_rows: usize,
     rows: usize,
     pub gamma: f64,
 }
@@ -290,6 +293,8 @@ impl Rational {
         split_into(&mut table, den_abs.coefficients(), DA_EVEN, DA_ODD, false);
         Some(Rational {
             table,
+            num_rows: num.len.div_ceil(2),
+            den_rows: den.len.div_ceil(2),
             rows: num.len.max(den.len).div_ceil(2),
             gamma: ke / (1.0 - ke),
         })
@@ -342,27 +347,7 @@ pub(crate) fn values<S: pulp::Simd, const P: usize, const MAGNITUDES: bool>(
     for u in &mut u {
         *u = simd.mul_f64s(*u, *u);
     }
-    // Horner's rule in u on the four value polynomials, and the four
-    // magnitude ones too with `MAGNITUDES`, all at once.
-    // The top row starts the chains (the first step from zero is exact).
-    let columns = if MAGNITUDES { COLUMNS } else { NA_EVEN };
-    let last = r.rows.max(1) - 1;
-    let (top, rows) = (&r.table[last], &r.table[..last]);
-    let mut acc = [[simd.splat_f64s(0.0); COLUMNS]; P];
-    for (col, &c) in top[..columns].iter().enumerate() {
-        let c = simd.splat_f64s(c);
-        for acc in &mut acc {
-            acc[col] = c;
-        }
-    }
-    for row in rows.iter().rev() {
-        for (col, &c) in row[..columns].iter().enumerate() {
-            let c = simd.splat_f64s(c);
-            for p in 0..P {
-                acc[p][col] = simd.mul_add_f64s(acc[p][col], u[p], c);
-            }
-        }
-    }
+    let acc = horner::<S, P, MAGNITUDES>(simd, r, &u);
     let big = simd.splat_f64s(f64::MAX);
     let one = simd.splat_f64s(1.0);
     let two_gamma2 = 2.0 * r.gamma * r.gamma;
@@ -375,34 +360,12 @@ pub(crate) fn values<S: pulp::Simd, const P: usize, const MAGNITUDES: bool>(
     let half = simd.splat_f64s(half_limit2);
     let bound = simd.splat_f64s(bound);
     let tiny = simd.splat_f64s(f64::MIN_POSITIVE);
-    // |D|² of every vector first, and their reciprocals from one division
-    // for two vectors (1/(ab) · b and 1/(ab) · a: the division's throughput
-    // bounds this loop otherwise), trusted only where ab is a normal number.
-    let mut d2s = [one; P];
-    let mut invs = [one; P];
+    let (d2s, invs, ab) = reciprocals::<S, P>(simd, &acc, &w);
     let mut normal = [simd.less_than_f64s(one, one); P];
     for p in 0..P {
-        let (de, d_odd) = (acc[p][D_EVEN], simd.mul_f64s(w[p], acc[p][D_ODD]));
-        d2s[p] = simd.mul_add_f64s(de, de, simd.mul_f64s(d_odd, d_odd));
-    }
-    let mut p = 0;
-    while p + 1 < P {
-        let ab = simd.mul_f64s(d2s[p], d2s[p + 1]);
-        let inv = simd.div_f64s(one, ab);
-        invs[p] = simd.mul_f64s(inv, d2s[p + 1]);
-        invs[p + 1] = simd.mul_f64s(inv, d2s[p]);
-        let ok = simd.and_m64s(
-            simd.less_than_or_equal_f64s(ab, big),
-            simd.greater_than_or_equal_f64s(ab, tiny),
-        );
-        (normal[p], normal[p + 1]) = (ok, ok);
-        p += 2;
-    }
-    if p < P {
-        invs[p] = simd.div_f64s(one, d2s[p]);
         normal[p] = simd.and_m64s(
-            simd.less_than_or_equal_f64s(d2s[p], big),
-            simd.greater_than_or_equal_f64s(d2s[p], tiny),
+            simd.less_than_or_equal_f64s(ab[p], big),
+            simd.greater_than_or_equal_f64s(ab[p], tiny),
         );
     }
     let mut hr = [one; P];
@@ -448,6 +411,191 @@ pub(crate) fn values<S: pulp::Simd, const P: usize, const MAGNITUDES: bool>(
         oks[p] = ok;
     }
     (hr, hi, oks)
+}
+
+/// What the values of a block need for one verdict over the whole block
+/// ([`Extents::trusted`]), gathered lane by lane as they are computed: the
+/// least `|N|²` and `|D|²`, the largest `|D|²`, the range of the numbers the
+/// reciprocals were taken of, and a sum that stays zero only while every
+/// value is finite (`x · 0` is not a number for an infinite or undefined
+/// `x`, and stays so).
+pub(crate) struct Extents<S: pulp::Simd> {
+    n2_lo: S::f64s,
+    d2_lo: S::f64s,
+    d2_hi: S::f64s,
+    taken_lo: S::f64s,
+    taken_hi: S::f64s,
+    finite: S::f64s,
+}
+
+impl<S: pulp::Simd> Extents<S> {
+    #[inline(always)]
+    pub(crate) fn new(simd: S) -> Self {
+        let (inf, zero) = (simd.splat_f64s(f64::INFINITY), simd.splat_f64s(0.0));
+        Extents {
+            n2_lo: inf,
+            d2_lo: inf,
+            d2_hi: zero,
+            taken_lo: inf,
+            taken_hi: zero,
+            finite: zero,
+        }
+    }
+
+    /// Whether every value gathered passes the test of [`values`] (with the
+    /// ceilings `magnitudes`): each of its three terms is largest where
+    /// `|N|²` or `|D|²` is least (or `|D|²` largest), so
+    /// `2γ²Ñ²/min|N|² + 2γ²D̃²/min|D|² + bound · max|D|²/min|N|² ≤ (limit/2)²`
+    /// clears them all; every value finite and every reciprocal taken of a
+    /// normal number, too.
+    #[inline(always)]
+    pub(crate) fn trusted(
+        &self,
+        simd: S,
+        r: &Rational,
+        half_limit2: f64,
+        bound: f64,
+        magnitudes: (f64, f64),
+    ) -> bool {
+        let n2 = simd.reduce_min_f64s(self.n2_lo);
+        let (d2_lo, d2_hi) = (
+            simd.reduce_min_f64s(self.d2_lo),
+            simd.reduce_max_f64s(self.d2_hi),
+        );
+        let (taken_lo, taken_hi) = (
+            simd.reduce_min_f64s(self.taken_lo),
+            simd.reduce_max_f64s(self.taken_hi),
+        );
+        let finite = simd.reduce_sum_f64s(self.finite) == 0.0;
+        let two_gamma2 = 2.0 * r.gamma * r.gamma;
+        let c_n = two_gamma2 * magnitudes.0 * magnitudes.0;
+        let c_d = two_gamma2 * magnitudes.1 * magnitudes.1;
+        finite
+            && taken_lo >= f64::MIN_POSITIVE
+            && taken_hi <= f64::MAX
+            && c_n / n2 + c_d / d2_lo + bound * d2_hi / n2 <= half_limit2
+    }
+}
+
+/// The value `N/D` at `P` vectors of frequencies `w` (rad/s), as
+/// [`values`] computes it, with no verdict per lane: what the verdict needs
+/// is gathered into `extents`.
+#[inline(always)]
+pub(crate) fn values_extents<S: pulp::Simd, const P: usize>(
+    simd: S,
+    r: &Rational,
+    w: [S::f64s; P],
+    extents: &mut Extents<S>,
+) -> ([S::f64s; P], [S::f64s; P]) {
+    let mut u = w;
+    for u in &mut u {
+        *u = simd.mul_f64s(*u, *u);
+    }
+    let acc = horner::<S, P, false>(simd, r, &u);
+    let (d2s, invs, taken) = reciprocals::<S, P>(simd, &acc, &w);
+    let one = simd.splat_f64s(1.0);
+    let zero = simd.splat_f64s(0.0);
+    let (mut hr, mut hi) = ([one; P], [one; P]);
+    let e = extents;
+    for p in 0..P {
+        let a = &acc[p];
+        let (ne, de) = (a[N_EVEN], a[D_EVEN]);
+        let no = simd.mul_f64s(w[p], a[N_ODD]);
+        let d_odd = simd.mul_f64s(w[p], a[D_ODD]);
+        let n2 = simd.mul_add_f64s(ne, ne, simd.mul_f64s(no, no));
+        let re = simd.mul_add_f64s(ne, de, simd.mul_f64s(no, d_odd));
+        let im = simd.mul_add_f64s(no, de, simd.neg_f64s(simd.mul_f64s(ne, d_odd)));
+        hr[p] = simd.mul_f64s(re, invs[p]);
+        hi[p] = simd.mul_f64s(im, invs[p]);
+        e.n2_lo = simd.min_f64s(e.n2_lo, n2);
+        e.d2_lo = simd.min_f64s(e.d2_lo, d2s[p]);
+        e.d2_hi = simd.max_f64s(e.d2_hi, d2s[p]);
+        if p % 2 == 0 {
+            e.taken_lo = simd.min_f64s(e.taken_lo, taken[p]);
+            e.taken_hi = simd.max_f64s(e.taken_hi, taken[p]);
+        }
+        e.finite = simd.mul_add_f64s(hr[p], zero, e.finite);
+        e.finite = simd.mul_add_f64s(hi[p], zero, e.finite);
+    }
+    (hr, hi)
+}
+
+/// Horner's rule in `u = ω²` at `P` vectors: the numerator's two value
+/// polynomials, then the denominator's (and their magnitude ones too with
+/// `MAGNITUDES`), each from its own top row, which starts the chains (the
+/// first step from zero is exact).
+#[inline(always)]
+fn horner<S: pulp::Simd, const P: usize, const MAGNITUDES: bool>(
+    simd: S,
+    r: &Rational,
+    u: &[S::f64s; P],
+) -> [[S::f64s; COLUMNS]; P] {
+    let mut acc = [[simd.splat_f64s(0.0); COLUMNS]; P];
+    let groups: [(&[usize], usize); 2] = if MAGNITUDES {
+        [
+            (&[N_EVEN, N_ODD, NA_EVEN, NA_ODD], r.num_rows),
+            (&[D_EVEN, D_ODD, DA_EVEN, DA_ODD], r.den_rows),
+        ]
+    } else {
+        [
+            (&[N_EVEN, N_ODD], r.num_rows),
+            (&[D_EVEN, D_ODD], r.den_rows),
+        ]
+    };
+    for (columns, rows) in groups {
+        let last = rows.max(1) - 1;
+        for &col in columns {
+            let c = simd.splat_f64s(r.table[last][col]);
+            for acc in &mut acc {
+                acc[col] = c;
+            }
+        }
+        for row in r.table[..last].iter().rev() {
+            for &col in columns {
+                let c = simd.splat_f64s(row[col]);
+                for p in 0..P {
+                    acc[p][col] = simd.mul_add_f64s(acc[p][col], u[p], c);
+                }
+            }
+        }
+    }
+    acc
+}
+
+/// `|D|²` of every vector, and their reciprocals from one division for two
+/// vectors (`1/(ab) · b` and `1/(ab) · a`: the division's throughput bounds
+/// the evaluation otherwise), with the number each reciprocal was taken of
+/// (`ab`, or `|D|²` for the last of an odd count), which must be a normal
+/// number for the reciprocals to be right.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn reciprocals<S: pulp::Simd, const P: usize>(
+    simd: S,
+    acc: &[[S::f64s; COLUMNS]; P],
+    w: &[S::f64s; P],
+) -> ([S::f64s; P], [S::f64s; P], [S::f64s; P]) {
+    let one = simd.splat_f64s(1.0);
+    let mut d2s = [one; P];
+    let mut invs = [one; P];
+    let mut taken = [one; P];
+    for p in 0..P {
+        let (de, d_odd) = (acc[p][D_EVEN], simd.mul_f64s(w[p], acc[p][D_ODD]));
+        d2s[p] = simd.mul_add_f64s(de, de, simd.mul_f64s(d_odd, d_odd));
+    }
+    let mut p = 0;
+    while p + 1 < P {
+        let ab = simd.mul_f64s(d2s[p], d2s[p + 1]);
+        let inv = simd.div_f64s(one, ab);
+        invs[p] = simd.mul_f64s(inv, d2s[p + 1]);
+        invs[p + 1] = simd.mul_f64s(inv, d2s[p]);
+        (taken[p], taken[p + 1]) = (ab, ab);
+        p += 2;
+    }
+    if p < P {
+        invs[p] = simd.div_f64s(one, d2s[p]);
+        taken[p] = d2s[p];
+    }
+    (d2s, invs, taken)
 }
 
 #[cfg(test)]

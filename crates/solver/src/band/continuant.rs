@@ -173,48 +173,84 @@ impl Chain {
         if self.rows.len() > RATIONAL_ROWS {
             return None;
         }
-        let one = (DdPoly::constant(1.0), Poly::constant(1.0));
-        let zero = (DdPoly::constant(0.0), Poly::constant(0.0));
-        // (θₖ, θ̃ₖ), (θₖ₋₁, θ̃ₖ₋₁) and (Sₖ, S̃ₖ), from k = −1.
-        let (mut theta, mut before, mut s) = (one, zero, zero);
+        // Compiled for the processor's instruction set, so that the exact
+        // products' fused multiply-adds are single instructions.
+        pulp::Arch::new().dispatch(RationalBuild { chain: self })
+    }
+
+    /// The polynomials of [`Chain::rational`]: `N`, `D` (double-double) and
+    /// the magnitude bounds `f S̃`, `θ̃`; `None` past [`Rational`]'s
+    /// degrees.
+    #[inline(always)]
+    fn polynomials(&self) -> Option<(DdPoly, DdPoly, Poly, Poly)> {
+        let mut theta = (DdPoly::constant(1.0), Poly::constant(1.0));
+        let mut before = (DdPoly::constant(0.0), Poly::constant(0.0));
+        let mut s = (DdPoly::constant(0.0), Poly::constant(0.0));
+        let (mut next, mut coupled, mut s_next) = (before.0, before.0, before.0);
         for r in &self.rows {
-            let a = trimmed(&[r.dk, r.dc, r.dm]).to_vec();
-            let b = trimmed(&[r.bk, r.bc, r.bm]).to_vec();
-            let w = trimmed(&[r.p, r.q]).to_vec();
-            let abs = |v: &[f64]| v.iter().map(|x| x.abs()).collect::<Vec<_>>();
-            let (a_abs, b_abs, w_abs) = (abs(&a), abs(&b), abs(&w));
+            let (a, b, w) = ([r.dk, r.dc, r.dm], [r.bk, r.bc, r.bm], [r.p, r.q]);
+            let (a, b, w) = (trimmed(&a), trimmed(&b), trimmed(&w));
+            let mut magnitudes = [[0.0; 3]; 3];
+            for (m, v) in magnitudes.iter_mut().zip([a, b, w]) {
+                for (m, x) in m.iter_mut().zip(v) {
+                    *m = x.abs();
+                }
+            }
+            let [a_abs, b_abs, w_abs] = &magnitudes;
+            let (a_abs, b_abs, w_abs) = (&a_abs[..a.len()], &b_abs[..b.len()], &w_abs[..w.len()]);
             // θₖ = aₖ θₖ₋₁ − βₖ (βₖ θₖ₋₂), and on the magnitudes with `+`.
-            let next = theta.0.times(&a)?.minus(&before.0.times(&b)?.times(&b)?);
+            let mut grown = theta.0.times_into(a, &mut next)
+                && before.0.times_into(b, &mut coupled)
+                && next.add_product(&coupled, b, -1.0);
             let mut next_abs = theta.1;
-            let mut coupled = before.1;
-            let grown = next_abs.times(&a_abs)
-                && coupled.times(&b_abs)
-                && next_abs.add_product(&coupled, &b_abs);
+            let mut coupled_abs = before.1;
+            grown = grown
+                && next_abs.times(a_abs)
+                && coupled_abs.times(b_abs)
+                && next_abs.add_product(&coupled_abs, b_abs);
             // Sₖ = wₖ θₖ₋₁ − βₖ Sₖ₋₁.
-            let coupled_s = s.0.times(&b)?;
             let mut s_abs = s.1;
-            let mut grown = grown && s_abs.times(&b_abs);
-            let s_next = if r.reads {
-                grown = grown && s_abs.add_product(&theta.1, &w_abs);
-                theta.0.times(&w)?.minus(&coupled_s)
+            grown = grown && s_abs.times(b_abs);
+            if r.reads {
+                grown = grown
+                    && theta.0.times_into(w, &mut s_next)
+                    && s_abs.add_product(&theta.1, w_abs);
             } else {
-                DdPoly::constant(0.0).minus(&coupled_s)
-            };
+                s_next = DdPoly::constant(0.0);
+            }
+            grown = grown && s_next.add_product(&s.0, b, -1.0);
             if !grown {
                 return None;
             }
-            before = theta;
-            theta = (next, next_abs);
-            s = (s_next, s_abs);
+            std::mem::swap(&mut before, &mut theta);
+            std::mem::swap(&mut theta.0, &mut next);
+            theta.1 = next_abs;
+            std::mem::swap(&mut s.0, &mut s_next);
+            s.1 = s_abs;
         }
-        let f = trimmed(&[self.fk, self.fc]).to_vec();
-        let f_abs: Vec<f64> = f.iter().map(|x| x.abs()).collect();
-        let num = s.0.times(&f)?.rounded();
+        let f = [self.fk, self.fc];
+        let f = trimmed(&f);
+        let f_abs = [self.fk.abs(), self.fc.abs()];
+        let mut num = DdPoly::constant(0.0);
         let mut num_bound = s.1;
-        if !num_bound.times(&f_abs) {
-            return None;
-        }
-        let (den, den_bound) = (theta.0.rounded(), theta.1);
+        (s.0.times_into(f, &mut num) && num_bound.times(&f_abs[..f.len()]))
+            .then_some((num, theta.0, num_bound, theta.1))
+    }
+}
+
+/// [`Chain::rational`] for the instruction set of `S`.
+struct RationalBuild<'a> {
+    chain: &'a Chain,
+}
+
+impl pulp::WithSimd for RationalBuild<'_> {
+    type Output = Option<Rational>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Option<Rational> {
+        let chain = self.chain;
+        let (num, den, num_bound, den_bound) = chain.polynomials()?;
+        let (num, den) = (num.rounded(), den.rounded());
         let tiny = |p: &Poly| {
             p.coefficients()
                 .iter()
@@ -223,7 +259,7 @@ impl Chain {
         if tiny(&num_bound) || tiny(&den_bound) {
             return None;
         }
-        let kappa = (20 * self.rows.len() + 4) as f64 * f64::EPSILON / 10.0;
+        let kappa = (20 * chain.rows.len() + 4) as f64 * f64::EPSILON / 10.0;
         let (mut num_abs, mut den_abs) = (num.abs(), den.abs());
         if !(num_abs.add_product(&num_bound, &[kappa]) && den_abs.add_product(&den_bound, &[kappa]))
         {
@@ -632,6 +668,8 @@ fn scale<S: pulp::Simd>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::frf::CANCELLATION_LIMIT;
+    use crate::modal_sum::{BLOCK, BlockScratch, ModalTerms, Trust};
     use crate::test_models::chain;
     use nalgebra::{DMatrix, DVector};
     use wbv_mdof::{Base, Body, Dof, Element, Model, System};
@@ -1004,7 +1042,7 @@ mod tests {
     /// set, with the rounding bound at each frequency's own magnitudes:
     /// values and verdicts (trusted to the modal sum's limit).
     fn rational_values(r: &Rational, omegas: &[f64]) -> Vec<Option<C64>> {
-        let half_limit2 = 0.25 * crate::frf::CANCELLATION_LIMIT.powi(2);
+        let half_limit2 = 0.25 * CANCELLATION_LIMIT.powi(2);
         omegas
             .iter()
             .map(|&w| {
@@ -1217,7 +1255,7 @@ mod tests {
             .map(|i| 2.0 * std::f64::consts::PI * 0.05 * 1.31f64.powi(i))
             .collect();
         let mut seed = 0x5EED;
-        let (mut trusted, mut total) = (0, 0);
+        let (mut trusted, mut total, mut blocks_trusted) = (0, 0, 0);
         for case in 0..60 {
             let n = 2 + case % 7;
             let sys = random_chain(n, &mut seed);
@@ -1227,7 +1265,8 @@ mod tests {
             let cb: Vec<f64> = sys.input_damping.column(0).iter().copied().collect();
             let chain = band.chain(&kb, &cb, &p, &q).unwrap();
             let want: Vec<C64> = omegas.iter().map(|&w| readout_dd(&chain, w)).collect();
-            for (l, v) in rational_values(&r, &omegas).into_iter().enumerate() {
+            let own = rational_values(&r, &omegas);
+            for (l, v) in own.iter().enumerate() {
                 total += 1;
                 let Some(v) = v else { continue };
                 trusted += 1;
@@ -1238,8 +1277,41 @@ mod tests {
                     want[l]
                 );
             }
+            // The planner's block evaluation (one verdict for the block
+            // first) trusts no frequency the bound at its own magnitudes
+            // refuses, and gives the same values.
+            let terms = ModalTerms::from_rational(r);
+            let mut sums = vec![C64::new(0.0, 0.0); omegas.len()];
+            let mut trust = [Trust::Cancelled; BLOCK];
+            let mut scratch = BlockScratch::default();
+            terms.evaluate_block(
+                &omegas,
+                1.0,
+                0.0,
+                CANCELLATION_LIMIT,
+                &mut sums,
+                &mut trust,
+                &mut scratch,
+            );
+            for (l, v) in own.iter().enumerate() {
+                if trust[l] == Trust::Value {
+                    let v = v.unwrap_or_else(|| {
+                        panic!("case {case}: ω = {} trusted by the block", omegas[l])
+                    });
+                    assert!(
+                        (sums[l] - v).norm() <= 1e-15 * v.norm(),
+                        "case {case}: {} vs {v}",
+                        sums[l]
+                    );
+                }
+            }
+            blocks_trusted += usize::from(trust[..omegas.len()].iter().all(|&t| t == Trust::Value));
         }
         assert!(trusted < total, "some frequencies refused");
         assert!(trusted * 2 >= total, "{trusted} of {total} trusted");
+        assert!(
+            blocks_trusted >= 10,
+            "{blocks_trusted} chains trusted at every frequency"
+        );
     }
 }
