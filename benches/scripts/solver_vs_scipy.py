@@ -39,7 +39,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 # as many calls as fill BATCH_S seconds (at least one), timed as a whole: the
 # protocol of timeit (autorange, then the best repeat), applied the same way
 # by the Rust example, so that both sides get the same number of chances.
-FRF_REPS = 5
+FRF_REPS = 15
 TIME_REPS = 3
 BATCH_S = 0.2
 
@@ -48,6 +48,10 @@ def best(reps, f):
     t0 = time.perf_counter()
     out = f()
     once = time.perf_counter() - t0
+    # Untimed warm-up, as long as a batch (caches, allocator and the
+    # processor's clock settle); the Rust example does the same.
+    while time.perf_counter() - t0 < BATCH_S:
+        out = f()
     calls = max(1, int(np.ceil(BATCH_S / max(once, 1e-9))))
     t_best = float("inf")
     for _ in range(reps):

@@ -9,7 +9,7 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use wbv_mdof::{Model, System};
-use wbv_solver::{BaseMotion, FrequencyResponse, FrfMethod, simulate};
+use wbv_solver::{BaseMotion, FrequencyResponse, FrfRoute, simulate};
 
 const SEED: u64 = 6;
 const N_FREQS: usize = 10_000;
@@ -42,6 +42,11 @@ fn best<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let t0 = Instant::now();
     let mut out = f();
     let once = t0.elapsed().as_secs_f64();
+    // Untimed warm-up, as long as a batch (caches, allocator and the
+    // processor's clock settle); the script does the same.
+    while t0.elapsed().as_secs_f64() < BATCH_S {
+        out = std::hint::black_box(f());
+    }
     let calls = ((BATCH_S / once.max(1e-9)).ceil() as usize).max(1);
     let mut t_best = f64::INFINITY;
     for _ in 0..repeats {
@@ -56,6 +61,10 @@ fn best<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 
 /// Least duration of one timed batch (s).
 const BATCH_S: f64 = 0.2;
+
+/// Batches per FRF timing (`FRF_REPS` of the script, the same on both sides:
+/// more chances to find the machine quiet).
+const FRF_REPS: usize = 15;
 
 fn matrix_json(m: &nalgebra::DMatrix<f64>) -> String {
     let rows: Vec<String> = (0..m.nrows())
@@ -94,21 +103,22 @@ fn main() {
         ("24dof", fixture("chain_24dof.json"), "b23.z"),
     ] {
         let sys = model.assemble().expect("model assembles");
-        let (t, (_, route)) = best(5, || {
+        let (t, _) = best(FRF_REPS, || {
             let frf = FrequencyResponse::new(&sys).expect("plan");
-            let t = frf.transmissibility("seat", output, &freqs).expect("frf");
-            // What the timed call did: decomposed, or solved directly
-            // (`method` is asked only once the decomposition exists, since
-            // asking makes it).
-            let route = if !frf.is_decomposed() {
-                "direct solves"
-            } else if frf.method() == FrfMethod::Modal {
-                "modal sum"
-            } else {
-                "decomposed, then direct solves"
-            };
-            (t, route)
+            frf.transmissibility("seat", output, &freqs).expect("frf")
         });
+        // What the timed call did, asked of a planner of its own (asking
+        // may decompose).
+        let route = match FrequencyResponse::new(&sys)
+            .expect("plan")
+            .transmissibility_route("seat", output, freqs.len())
+            .expect("labels")
+        {
+            FrfRoute::ModalSum => "modal sum",
+            FrfRoute::ChainRational => "chain rational function",
+            FrfRoute::DirectSolves => "direct solves",
+            _ => "other",
+        };
         let (t_plan, _) = best(5, || FrequencyResponse::modal(&sys).expect("plan"));
         let frf = FrequencyResponse::new(&sys).expect("plan");
         let vals = frf.transmissibility("seat", output, &probe).expect("frf");

@@ -47,6 +47,20 @@ pub enum FrfMethod {
     Direct,
 }
 
+/// How an evaluation is made ([`FrequencyResponse::transmissibility_route`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum FrfRoute {
+    /// The modal sum over the decomposition (with direct solves where its
+    /// rounding bound fails).
+    ModalSum,
+    /// A short chain's rational function, formed without decomposing (with
+    /// direct solves where its rounding bound fails).
+    ChainRational,
+    /// Direct solves at every frequency.
+    DirectSolves,
+}
+
 /// A frequency-response planner: evaluates transmissibility, relative motion,
 /// apparent mass and impedance of a [`System`] at any frequencies, by a modal
 /// sum over a decomposition made once or by direct solves.
@@ -476,6 +490,33 @@ impl FrequencyResponse {
             freqs_hz,
             input,
         )
+    }
+
+    /// How [`FrequencyResponse::transmissibility`] from `input` to `output`
+    /// on a grid of `count` frequencies is evaluated (by this planner's
+    /// choice and cost model). Asking may decompose the system, as the
+    /// evaluation would; [`FrfRoute::ModalSum`] stands for the decomposition
+    /// even where it fell back to direct solves ([`FrequencyResponse::method`]).
+    ///
+    /// # Errors
+    /// Unknown labels.
+    pub fn transmissibility_route(
+        &self,
+        input: &str,
+        output: &str,
+        count: usize,
+    ) -> Result<FrfRoute> {
+        let b = input_index(&self.sys, input)?;
+        let j = output_index(&self.sys, output)?;
+        let quantity = Quantity::Displacement {
+            output: j,
+            reference: None,
+        };
+        Ok(match self.route(b, &quantity, count) {
+            Route::Plan(p) if p.method == FrfMethod::Modal => FrfRoute::ModalSum,
+            Route::Plan(_) | Route::Direct => FrfRoute::DirectSolves,
+            Route::Rational(_) => FrfRoute::ChainRational,
+        })
     }
 
     /// Relative motion `(X_output − X_reference)/U` between two DoFs per unit
@@ -1130,6 +1171,16 @@ mod tests {
                 "n = {n}, {count} frequencies"
             );
         }
+        let frf = FrequencyResponse::new(&chain(4)).unwrap();
+        assert_eq!(
+            frf.transmissibility_route("seat", "c3.z", 10_000).unwrap(),
+            FrfRoute::ChainRational
+        );
+        assert_eq!(
+            frf.transmissibility_route("seat", "c3.z", 100).unwrap(),
+            FrfRoute::DirectSolves
+        );
+        assert!(frf.transmissibility_route("seat", "nope.z", 100).is_err());
         // A decomposition made already serves the transmissibility too.
         let frf = FrequencyResponse::new(&chain(4)).unwrap();
         frf.apparent_mass("seat", &grid(10_000)).unwrap();

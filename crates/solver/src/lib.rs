@@ -80,7 +80,7 @@ mod welch;
 pub use error::{Error, Result};
 pub use fit::*;
 pub use frf::{
-    FrequencyResponse, FrfMethod, direct_apparent_mass, direct_impedance,
+    FrequencyResponse, FrfMethod, FrfRoute, direct_apparent_mass, direct_impedance,
     direct_relative_transmissibility, direct_transmissibility,
 };
 pub use modes::{DampedMode, Modes, modes};
