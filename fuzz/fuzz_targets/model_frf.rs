@@ -85,19 +85,28 @@ fn check(m: &Model, n: usize) {
     }
 }
 
-/// The chain's transmissibility by the planner of `new` (the continuants)
-/// equals the one-frequency elimination's to 1e-6 wherever both are finite.
+/// The chain's transmissibility by the planner of `new` equals the
+/// one-frequency elimination's to 1e-6 wherever both are finite: on 40
+/// frequencies (the continuants) and on 600 (for up to 8 bodies, the
+/// chain's rational function with its fallbacks).
 fn agree(m: &Model, n: usize) {
     let Ok(sys) = m.assemble() else { return };
-    let freqs: Vec<f64> = (1..=40).map(|i| 0.05 * 1.25f64.powi(i)).collect();
+    let few: Vec<f64> = (1..=40).map(|i| 0.05 * 1.25f64.powi(i)).collect();
+    let many: Vec<f64> = (0..600).map(|i| 0.05 * 1.017f64.powi(i)).collect();
     let out = format!("b{}.z", n - 1);
+    agree_on(m, &sys, &out, &few);
+    agree_on(m, &sys, &out, &many);
+}
+
+fn agree_on(m: &Model, sys: &wbv_mdof::System, out: &str, freqs: &[f64]) {
+    let sys = sys.clone();
     let (Ok(new), Ok(direct)) = (
-        wbv_solver::FrequencyResponse::new(&sys).and_then(|f| f.transmissibility("seat", &out, &freqs)),
-        wbv_solver::FrequencyResponse::direct(&sys).and_then(|f| f.transmissibility("seat", &out, &freqs)),
+        wbv_solver::FrequencyResponse::new(&sys).and_then(|f| f.transmissibility("seat", out, freqs)),
+        wbv_solver::FrequencyResponse::direct(&sys).and_then(|f| f.transmissibility("seat", out, freqs)),
     ) else {
         return;
     };
-    for ((a, b), f) in new.iter().zip(&direct).zip(&freqs) {
+    for ((a, b), f) in new.iter().zip(&direct).zip(freqs) {
         if a.is_finite() && b.is_finite() {
             assert!((a - b).norm() <= 1e-6 * b.norm(), "{f} Hz: {a} vs {b} for {}", m.to_json());
         }

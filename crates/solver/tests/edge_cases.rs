@@ -4,7 +4,8 @@
 use nalgebra::{DMatrix, DVector};
 use wbv_mdof::{Base, Body, Dof, Element, Model, System};
 use wbv_solver::{
-    BaseMotion, BaseSeries, Error, FrequencyResponse, direct_transmissibility, modes, simulate,
+    BaseMotion, BaseSeries, Complex, Error, FrequencyResponse, FrfRoute, direct_transmissibility,
+    modes, simulate,
 };
 
 /// Two identical mass-spring units on one seat: a symmetric model whose two
@@ -120,6 +121,105 @@ fn very_low_and_very_high_frequencies_follow_their_asymptotes() {
             rel(t.norm(), exact) < 1e-9,
             "{f} Hz: {} vs {exact}",
             t.norm()
+        );
+    }
+}
+
+/// One mass on a spring and damper to the seat.
+fn sdof(c: f64) -> System {
+    let mut m = Model::new("sdof");
+    m.bases.push(Base::new("seat"));
+    m.bodies.push(Body::new("mass", 40.0, &[Dof::Z]));
+    m.elements
+        .push(Element::new("spring", "mass", "seat", 4.0e4, c));
+    m.assemble().unwrap()
+}
+
+/// `n` frequencies spaced evenly in log from `lo` to `hi` Hz.
+fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+        .collect()
+}
+
+/// The edge cases above on grids long enough for a chain's rational
+/// function (the route `new` takes there): the asymptotes from 1e-6 Hz to
+/// 1 MHz (|D| spans ~1e30 there), an undamped resonance on the grid (an
+/// error, or an unbounded value, never a finite wrong one; the closed form
+/// beside it), and a 1e12 N/m link against the direct solve.
+#[test]
+fn edge_cases_hold_on_long_grids() {
+    let (k, c, m) = (4.0e4f64, 200.0f64, 40.0f64);
+    let frf = FrequencyResponse::new(&sdof(c)).unwrap();
+    let freqs = log_grid(1e-6, 1e6, 2000);
+    assert_eq!(
+        frf.transmissibility_route("seat", "mass.z", freqs.len())
+            .unwrap(),
+        FrfRoute::ChainRational
+    );
+    let t = frf.transmissibility("seat", "mass.z", &freqs).unwrap();
+    for (f, t) in freqs.iter().zip(&t) {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let exact =
+            ((k * k + (c * w).powi(2)) / ((k - m * w * w).powi(2) + (c * w).powi(2))).sqrt();
+        assert!(
+            rel(t.norm(), exact) < 1e-9,
+            "{f} Hz: {} vs {exact}",
+            t.norm()
+        );
+    }
+
+    let undamped = FrequencyResponse::new(&sdof(0.0)).unwrap();
+    let f_n = (k / m).sqrt() / (2.0 * std::f64::consts::PI);
+    let mut freqs = log_grid(0.5, 50.0, 2000);
+    freqs[1000] = f_n;
+    match undamped.transmissibility("seat", "mass.z", &freqs) {
+        Err(Error::UndampedResonance { frequency_hz }) => assert_eq!(frequency_hz, f_n),
+        Ok(v) => assert!(
+            v[1000].norm() > 1e8,
+            "expected an unbounded response, got {}",
+            v[1000]
+        ),
+        Err(e) => panic!("unexpected error {e}"),
+    }
+    freqs[1000] = 1.01 * f_n;
+    let t = undamped.transmissibility("seat", "mass.z", &freqs).unwrap();
+    for (f, t) in freqs.iter().zip(&t) {
+        let r2 = (f / f_n).powi(2);
+        assert!(rel(t.re, 1.0 / (1.0 - r2)) < 1e-9, "{f} Hz: {t}");
+        assert!(t.im.abs() <= 1e-9 * t.re.abs());
+    }
+
+    let mut model = Model::new("stiff");
+    model.bases.push(Base::new("seat"));
+    model.bodies.push(Body::new("lower", 40.0, &[Dof::Z]));
+    model.bodies.push(Body::new("upper", 40.0, &[Dof::Z]));
+    model
+        .elements
+        .push(Element::new("spring", "lower", "seat", 8.0e4, 800.0));
+    model
+        .elements
+        .push(Element::new("link", "upper", "lower", 1.0e12, 0.0));
+    let sys = model.assemble().unwrap();
+    let freqs = log_grid(0.5, 500.0, 2000);
+    let t = FrequencyResponse::new(&sys)
+        .unwrap()
+        .transmissibility("seat", "upper.z", &freqs)
+        .unwrap();
+    let d = direct_transmissibility(&sys, "seat", "upper.z", &freqs).unwrap();
+    let kl = 1.0e12;
+    for ((f, a), b) in freqs.iter().zip(&t).zip(&d) {
+        // The direct solve loses digits to the link (as in the test above);
+        // the closed form `(k + iωc) / (a − b − a b / k_link)` with
+        // `a = k + iωc − ω² m`, `b = ω² m` (m = 40 kg each) does not.
+        assert!((a - b).norm() <= 1e-7 * b.norm(), "{f} Hz: {a} vs {b}");
+        let w = 2.0 * std::f64::consts::PI * f;
+        let drive = Complex::new(8.0e4, w * 800.0);
+        let (a_, b_) = (drive - 40.0 * w * w, 40.0 * w * w);
+        let exact = drive / (a_ - b_ - a_ * b_ / kl);
+        assert!(
+            (a - exact).norm() <= 1e-12 * exact.norm(),
+            "{f} Hz: {a} vs {exact}"
         );
     }
 }
