@@ -174,7 +174,13 @@ fn edge_cases_hold_on_long_grids() {
     let mut freqs = log_grid(0.5, 50.0, 2000);
     freqs[1000] = f_n;
     match undamped.transmissibility("seat", "mass.z", &freqs) {
-        Err(Error::UndampedResonance { frequency_hz }) => assert_eq!(frequency_hz, f_n),
+        Err(Error::UndampedResonance { frequency_hz }) => {
+            assert_eq!(
+                frequency_hz.to_bits(),
+                f_n.to_bits(),
+                "the grid frequency named"
+            );
+        }
         Ok(v) => assert!(
             v[1000].norm() > 1e8,
             "expected an unbounded response, got {}",
