@@ -6,11 +6,13 @@
 //! - [`modes`] → [`Modes`]: undamped natural frequencies (Hz) and M-orthonormal
 //!   shapes of `K φ = ω² M φ`; damped modes ([`DampedMode`]) from the state
 //!   matrix, valid for non-proportional damping.
-//! - [`FrequencyResponse`]: plan once (diagonalize the state matrix), evaluate
-//!   transmissibility, relative motion, apparent mass (kg) and impedance
-//!   (N·s/m) at any frequencies by a modal sum, with a conditioning check and a
-//!   direct-solve fallback; [`direct_transmissibility`] and friends are the
-//!   reference.
+//! - [`FrequencyResponse`]: evaluate transmissibility, relative motion,
+//!   apparent mass (kg) and impedance (N·s/m) at any frequencies by a modal
+//!   sum over a decomposition made once (with a conditioning check), by a
+//!   short chain's rational function, or by direct solves, whichever its cost
+//!   model finds cheapest for the grid ([`FrequencyResponse::transmissibility_route`]
+//!   tells which), each with a per-frequency rounding bound and a direct-solve
+//!   fallback; [`direct_transmissibility`] and friends are the reference.
 //! - [`find_peak`] → [`Peak`] refined below the grid; [`sweep`] /
 //!   [`sweep_percent`] for parameter sensitivity (seed 001 §2.3).
 //! - [`simulate`] / [`simulate_with`] → [`TimeHistory`] for a [`BaseMotion`]:
