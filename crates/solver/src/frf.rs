@@ -205,7 +205,19 @@ impl Plan {
         let a_norm = norm1_real(&state.a);
         let reconstruction =
             eigen_residual(&state.a, &v, &lambdas) * norm1(&w) / a_norm + inverse_residual;
-        if !(condition <= CONDITION_LIMIT && reconstruction <= RECONSTRUCTION_LIMIT) {
+        // An eigenvalue is found to about ε cond ‖A‖ absolutely, so the least
+        // one is only as good as ε cond ‖A‖ / |λ|min relatively, which the
+        // residuals above do not see (an overdamped mass with c/m = 3e4 s⁻¹
+        // and k/c = 2e-9 s⁻¹ lost 1.6e-5 of its transmissibility that way).
+        let least = lambdas
+            .iter()
+            .map(|l| l.norm())
+            .fold(f64::INFINITY, f64::min);
+        let eigenvalue = f64::EPSILON * condition * a_norm / least;
+        if !(condition <= CONDITION_LIMIT
+            && reconstruction <= RECONSTRUCTION_LIMIT
+            && eigenvalue <= RECONSTRUCTION_LIMIT)
+        {
             return direct(condition);
         }
         let m_inv_sqrt = &state.m_inv_sqrt;

@@ -230,6 +230,36 @@ fn edge_cases_hold_on_long_grids() {
     }
 }
 
+/// A fuzz finding: 30 mg on 1.8e-9 N/m and 1 N·s/m, eigenvalues −1.8e-9 and
+/// −3.4e4 s⁻¹. The small one, found to ε‖A‖ absolutely, was 1.6e-5 off
+/// relatively while every residual passed, and so was the modal sum; the
+/// planner now solves such a model directly. Against the closed form
+/// `(k + iωc) / (k − ω² m + iωc)` by every planner, 40 frequencies.
+#[test]
+fn an_extremely_overdamped_mass_is_not_summed_over_modes() {
+    let (m, k, c) = (2.979_577_756_428_660_4e-5, 1.804_465_911_615_900_7e-9, 1.0);
+    let mut model = Model::new("overdamped");
+    model.bases.push(Base::new("seat"));
+    model.bodies.push(Body::new("b0", m, &[Dof::Z]));
+    model.elements.push(Element::new("v0", "b0", "seat", k, c));
+    let sys = model.assemble().unwrap();
+    let freqs: Vec<f64> = (1..=40).map(|i| 0.05 * 1.25f64.powi(i)).collect();
+    for frf in [
+        FrequencyResponse::new(&sys).unwrap(),
+        FrequencyResponse::modal(&sys).unwrap(),
+    ] {
+        let t = frf.transmissibility("seat", "b0.z", &freqs).unwrap();
+        for (f, t) in freqs.iter().zip(&t) {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let exact = Complex::new(k, w * c) / Complex::new(k - w * w * m, w * c);
+            assert!(
+                (t - exact).norm() <= 1e-12 * exact.norm(),
+                "{f} Hz: {t} vs {exact}"
+            );
+        }
+    }
+}
+
 #[test]
 fn undamped_free_vibration_conserves_energy() {
     // Ramp the seat up by 1 cm over 50 ms, then hold it: afterwards the
