@@ -145,11 +145,12 @@ pub fn long_enough(file: &str, duration_s: f64, min_s: f64, method: &str) -> Res
 /// Refuses acceleration samples beyond ±[`MAX_ACCELERATION`]; `file` names
 /// the record and the error gives the sample's time.
 pub fn plausible_accelerations(file: &str, values: &[f64], start_s: f64, dt_s: f64) -> Result<()> {
-    if let Some((i, v)) = values
-        .iter()
-        .enumerate()
-        .find(|(_, v)| v.abs() > MAX_ACCELERATION || v.is_nan())
-    {
+    // One branch-free scan; the sample is looked for only when there is one.
+    let plausible = |v: &f64| v.abs() <= MAX_ACCELERATION;
+    if values.iter().fold(true, |all, v| all & plausible(v)) {
+        return Ok(());
+    }
+    if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !plausible(v)) {
         bail!(
             "{file}: sample at {} s is {} m/s², beyond the ±{} m/s² an acceleration record may hold",
             show(start_s + i as f64 * dt_s),

@@ -28,10 +28,13 @@
 //!
 //! How: a first pass counts the data lines and reads the last time stamp
 //! (line ends found with `memchr`), which give the sampling before any value
-//! is read; the rows of a file are then parsed on two threads (blocks of
-//! lines read in turn, their rows taken back in the file's order), ASCII
-//! lines from their bytes (`fast-float2`, no UTF-8 decoding, no
-//! allocation), any other line as text by the same rules. The modules:
+//! is read (runs of lines that all start with a plain byte counted at once);
+//! the rows of a file are then read and parsed on two threads (each reading
+//! a block of lines in turn and parsing it while the other reads; their rows
+//! taken back in the file's order). The commonest row, numbers separated as
+//! in the first data row, is parsed in one scan of its bytes (`fast-float2`
+//! where each field stands); any other ASCII line from its bytes by the
+//! general rules, any other line as text by the same rules. The modules:
 //! `fields` (line and field rules), `rows` (a row's checks), `text` (the
 //! passes and the step checks), `threads`, `wav`.
 

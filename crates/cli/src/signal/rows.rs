@@ -26,11 +26,15 @@ pub(super) struct Rows {
     scratch: Vec<f64>,
     /// The last resolution computed: its power of ten and value.
     last_resolution: (i32, f64),
+    /// The separator of the first data row when it is a comma, a semicolon
+    /// or white space (`b' '`): rows like it are read in one scan
+    /// ([`Rows::plain_row`]).
+    plain: Option<u8>,
 }
 
 /// Rows read: time stamp, its resolution and line of each, and the values,
 /// one vector per column asked.
-#[derive(Debug, Default)]
+#[derive(Debug, Default, PartialEq)]
 pub(super) struct Parsed {
     pub(super) times: Vec<f64>,
     pub(super) resolutions: Vec<f64>,
@@ -97,7 +101,13 @@ enum Line {
 impl Rows {
     /// The rules for rows of `n_fields` fields, reading the fields `wanted`
     /// (and time, when `timed`), values times `factor`.
-    pub(super) fn new(timed: bool, factor: f64, n_fields: usize, wanted: Vec<usize>) -> Rows {
+    pub(super) fn new(
+        timed: bool,
+        factor: f64,
+        n_fields: usize,
+        wanted: Vec<usize>,
+        separator: Separator,
+    ) -> Rows {
         let mut need = vec![false; n_fields];
         if timed {
             need[0] = true;
@@ -113,12 +123,70 @@ impl Rows {
             need,
             scratch: vec![0.0; n_fields],
             last_resolution: (0, 1.0),
+            plain: match separator {
+                Separator::Comma => Some(b','),
+                Separator::Semicolon => Some(b';'),
+                Separator::Whitespace => Some(b' '),
+                Separator::Tab => None,
+            },
         }
+    }
+
+    /// The reading of every line by the rules of [`Rows::ascii_row`] and
+    /// [`Rows::text_row`], without the one-scan route (the tests' reference).
+    #[cfg(test)]
+    pub(super) fn without_plain_rows(mut self) -> Rows {
+        self.plain = None;
+        self
+    }
+
+    /// Reads the lines of `bytes`, the first being line `first`, into `out`
+    /// (as [`Rows::read`] each line, without its line ending); a bad row is
+    /// the error, after the rows before it.
+    pub(super) fn read_lines(
+        &mut self,
+        bytes: &[u8],
+        first: usize,
+        out: &mut Parsed,
+    ) -> Result<()> {
+        let (mut at, mut lineno) = (0, first);
+        while at < bytes.len() {
+            let rest = &bytes[at..];
+            at += match self.plain_row(rest) {
+                Some((len, res)) => {
+                    self.push_scratch(res, lineno, out);
+                    len
+                }
+                None => {
+                    let len = memchr::memchr(b'\n', rest).map_or(rest.len(), |i| i + 1);
+                    let line = &rest[..len];
+                    let line = match line.strip_suffix(b"\n") {
+                        Some(l) => l.strip_suffix(b"\r").unwrap_or(l),
+                        None => line,
+                    };
+                    self.read_other(line, lineno, out)?;
+                    len
+                }
+            };
+            lineno += 1;
+        }
+        Ok(())
     }
 
     /// Reads line `lineno` (without its line ending) into `out`: a row, or
     /// nothing for a blank or comment line; a bad row is the error.
     pub(super) fn read(&mut self, line: &[u8], lineno: usize, out: &mut Parsed) -> Result<()> {
+        match self.plain_row(line) {
+            Some((len, res)) if len == line.len() => {
+                self.push_scratch(res, lineno, out);
+                Ok(())
+            }
+            _ => self.read_other(line, lineno, out),
+        }
+    }
+
+    /// [`Rows::read`] of a line that is not a plain row.
+    fn read_other(&mut self, line: &[u8], lineno: usize, out: &mut Parsed) -> Result<()> {
         match self.ascii_row(line) {
             Line::Blank => Ok(()),
             Line::Row(res) => {
@@ -137,6 +205,79 @@ impl Rows {
         for (o, &j) in out.values.iter_mut().zip(&self.wanted) {
             o.push(self.scratch[j] * self.factor);
         }
+    }
+
+    /// The commonest row read in one scan of its bytes, each field parsed
+    /// where it stands: the fields of the first data row's separator, with
+    /// nothing around them (a comma or semicolon between two fields, runs of
+    /// spaces and tabs between fields separated by white space), numbers
+    /// where they are needed, printable ASCII without separators, `;` or `#`
+    /// where they are not. Returns the bytes read, the line ending included,
+    /// and the resolution of the time stamp. Any other line is `None` and is
+    /// read by the general rules, which accept every plain row with the
+    /// same numbers.
+    fn plain_row(&mut self, bytes: &[u8]) -> Option<(usize, f64)> {
+        let sep = self.plain?;
+        let white = sep == b' ';
+        let (mut at, mut res) = (0, 0.0);
+        for j in 0..self.n_fields {
+            if j > 0 {
+                let start = at;
+                if white {
+                    while matches!(bytes.get(at), Some(b' ' | b'\t')) {
+                        at += 1;
+                    }
+                } else if bytes.get(at) == Some(&sep) {
+                    at += 1;
+                }
+                if at == start {
+                    return None;
+                }
+            }
+            let rest = &bytes[at..];
+            let len = if self.need[j] {
+                let (v, len) = fast_float2::parse_partial::<f64, _>(rest).ok()?;
+                if !v.is_finite() {
+                    return None;
+                }
+                self.scratch[j] = v;
+                if j == 0 && self.timed {
+                    res = self.stamp_resolution(&rest[..len]);
+                }
+                len
+            } else {
+                let len = rest
+                    .iter()
+                    .position(|&b| !b.is_ascii_graphic() || matches!(b, b',' | b';' | b'#'))
+                    .unwrap_or(rest.len());
+                if white && len == 0 {
+                    return None;
+                }
+                len
+            };
+            at += len;
+        }
+        if white {
+            while matches!(bytes.get(at), Some(b' ' | b'\t')) {
+                at += 1;
+            }
+        }
+        match (bytes.get(at), bytes.get(at + 1)) {
+            (None, _) => Some((at, res)),
+            (Some(b'\n'), _) => Some((at + 1, res)),
+            (Some(b'\r'), Some(b'\n')) => Some((at + 2, res)),
+            _ => None,
+        }
+    }
+
+    /// The resolution of a time stamp as printed ([`resolution`]), the
+    /// last one kept: the stamps of a file mostly share one.
+    fn stamp_resolution(&mut self, field: &[u8]) -> f64 {
+        let k = resolution_exponent(field);
+        if k != self.last_resolution.0 {
+            self.last_resolution = (k, 10f64.powi(k));
+        }
+        self.last_resolution.1
     }
 
     /// The common case read from the bytes, without UTF-8 decoding or
@@ -189,12 +330,7 @@ impl Rows {
                 let v = number(f, dc).filter(|v| v.is_finite())?;
                 self.scratch[j] = v;
                 if j == 0 && self.timed {
-                    // The stamps of a file mostly share one resolution.
-                    let k = resolution_exponent(f);
-                    if k != self.last_resolution.0 {
-                        self.last_resolution = (k, 10f64.powi(k));
-                    }
-                    res = self.last_resolution.1;
+                    res = self.stamp_resolution(f);
                 }
             }
             count += 1;

@@ -434,3 +434,104 @@ proptest::proptest! {
         proptest::prop_assert_eq!(read(&text), read(&slow));
     }
 }
+
+/// The lines of `text` as the line rules see them: numbered from 1,
+/// without `\n` or `\r\n`.
+fn numbered_lines(text: &[u8]) -> Vec<(usize, &[u8])> {
+    text.split_inclusive(|&b| b == b'\n')
+        .map(|l| match l.strip_suffix(b"\n") {
+            Some(l) => l.strip_suffix(b"\r").unwrap_or(l),
+            None => l,
+        })
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .collect()
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(1000))]
+
+    /// A block of lines read in one scan where the rows are plain equals the
+    /// same lines read one by one by the general rules: the same rows, or the
+    /// same rows up to the same message.
+    #[test]
+    fn plain_rows_read_in_one_scan_equal_the_line_rules(
+        lines in proptest::collection::vec(proptest::collection::vec(proptest::prop_oneof![
+            6 => "-?[0-9]{1,3}[.]?[0-9]{0,4}",
+            2 => "[+-]?[0-9][.][0-9]{0,3}[eE][+-]?[0-9]{1,3}",
+            1 => "[a-z_]{1,3}",
+            1 => "#[0-9x]{0,3}|-?inf|NaN",
+            2 => "[0-9.,;\t\r eE+#x-]{0,9}",
+        ], 3), 1..30),
+        separator in 0..3usize,
+        timed in proptest::bool::ANY,
+        crlf in proptest::bool::ANY,
+        last_ending in proptest::bool::ANY,
+    ) {
+        let (sep, separator) = [
+            (",", fields::Separator::Comma),
+            (";", fields::Separator::Semicolon),
+            (" ", fields::Separator::Whitespace),
+        ][separator];
+        let ending = if crlf { "\r\n" } else { "\n" };
+        // Rows of three fields, the middle one not read: mostly numbers, some
+        // names and random bytes in every place.
+        let mut text = String::new();
+        for row in &lines {
+            text.push_str(&row.join(sep));
+            text.push_str(ending);
+        }
+        if !last_ending {
+            text.truncate(text.len() - ending.len());
+        }
+        let rows = rows::Rows::new(timed, 9.80665, 3, vec![2], separator);
+        let mut one_scan = rows::Parsed::default();
+        one_scan.clear(1);
+        let scanned = rows
+            .clone()
+            .read_lines(text.as_bytes(), 1, &mut one_scan)
+            .map_err(|e| format!("{e:#}"));
+        let mut by_line = rows::Parsed::default();
+        by_line.clear(1);
+        let mut general = rows.without_plain_rows();
+        let mut read = Ok(());
+        for (lineno, line) in numbered_lines(text.as_bytes()) {
+            if let Err(e) = general.read(line, lineno, &mut by_line) {
+                read = Err(format!("{e:#}"));
+                break;
+            }
+        }
+        proptest::prop_assert_eq!(scanned, read);
+        proptest::prop_assert_eq!(one_scan, by_line);
+    }
+
+    /// The first pass counts the data lines and finds the last one as the
+    /// line rule classifies each line, whatever the buffer's size.
+    #[test]
+    fn the_first_pass_counts_lines_as_the_line_rule(
+        lines in proptest::collection::vec("[0-9#\t\r x-]{0,6}", 0..60),
+        capacity in 1..40usize,
+        last_ending in proptest::bool::ANY,
+    ) {
+        let mut text = lines.join("\n");
+        if last_ending {
+            text.push('\n');
+        }
+        let count = text::Prepass::count(std::io::BufReader::with_capacity(
+            capacity,
+            text.as_bytes(),
+        ))
+        .unwrap();
+        let data: Vec<&[u8]> = numbered_lines(text.as_bytes())
+            .into_iter()
+            .filter(|&(lineno, line)| text::is_data(line, lineno))
+            .map(|(_, line)| line)
+            .collect();
+        proptest::prop_assert_eq!(count.data_lines, data.len());
+        let last_time = data.last().and_then(|l| {
+            let first = std::str::from_utf8(l).ok()?.split_whitespace().next()?;
+            fields::number(first.as_bytes(), false)
+        });
+        proptest::prop_assert_eq!(count.last_time, last_time);
+    }
+}

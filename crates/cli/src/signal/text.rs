@@ -46,7 +46,9 @@ pub(super) struct Prepass {
 
 impl Prepass {
     /// Counts the lines and reads the first field of the last one: the
-    /// lines found in the buffer as it is (`memchr`), each classified from
+    /// lines found in the buffer as it is (`memchr`). A run of whole lines
+    /// that all start with a plain byte ([`plain_start`]) is all data and
+    /// counted at once; any other run line by line, each classified from
     /// its first byte that is not white space.
     pub(super) fn count(mut input: impl BufRead) -> Result<Prepass> {
         // A line across two buffers; the last data line (when it is in an
@@ -59,33 +61,54 @@ impl Prepass {
             if buf.is_empty() {
                 break;
             }
+            let n = buf.len();
+            // The line begun in an earlier buffer, up to its end here.
             let mut start = 0;
-            // The last data line in this buffer.
-            let mut data_in_buf = None;
-            for end in memchr::memchr_iter(b'\n', buf) {
+            if !carry.is_empty() {
+                let Some(end) = memchr::memchr(b'\n', buf) else {
+                    carry.extend_from_slice(buf);
+                    input.consume(n);
+                    continue;
+                };
                 lineno += 1;
-                if carry.is_empty() {
+                carry.extend_from_slice(&buf[..end]);
+                if is_data(line_of(&carry), lineno) {
+                    data_lines += 1;
+                    std::mem::swap(&mut carry, &mut last);
+                }
+                carry.clear();
+                start = end + 1;
+            }
+            // The whole lines that start in this buffer.
+            let whole = memchr::memrchr(b'\n', &buf[start..]).map_or(start, |i| start + i + 1);
+            let lines = &buf[start..whole];
+            // The last data line among them.
+            let mut data_in_buf = None;
+            if all_plain_starts(lines) {
+                let count = memchr::memchr_iter(b'\n', lines).count();
+                lineno += count;
+                data_lines += count;
+                if count > 0 {
+                    let from =
+                        memchr::memrchr(b'\n', &lines[..lines.len() - 1]).map_or(0, |i| i + 1);
+                    data_in_buf = Some((start + from, whole - 1));
+                }
+            } else {
+                let base = start;
+                for end in memchr::memchr_iter(b'\n', lines).map(|i| base + i) {
+                    lineno += 1;
                     if is_data(line_of(&buf[start..end]), lineno) {
                         data_lines += 1;
                         data_in_buf = Some((start, end));
                     }
-                } else {
-                    carry.extend_from_slice(&buf[start..end]);
-                    if is_data(line_of(&carry), lineno) {
-                        data_lines += 1;
-                        data_in_buf = None;
-                        std::mem::swap(&mut carry, &mut last);
-                    }
-                    carry.clear();
+                    start = end + 1;
                 }
-                start = end + 1;
             }
             if let Some((s, e)) = data_in_buf {
                 last.clear();
                 last.extend_from_slice(&buf[s..e]);
             }
-            carry.extend_from_slice(&buf[start..]);
-            let n = buf.len();
+            carry.extend_from_slice(&buf[whole..]);
             input.consume(n);
         }
         // A last line without a line ending.
@@ -165,8 +188,29 @@ fn line_of(line: &[u8]) -> &[u8] {
     line.strip_suffix(b"\r").unwrap_or(line)
 }
 
+/// Whether a byte starting a line makes it a data line whatever follows:
+/// printable ASCII other than `#`.
+fn plain_start(b: u8) -> bool {
+    b.is_ascii_graphic() && b != b'#'
+}
+
+/// Whether every line of `lines` (whole lines, each ending in `\n`)
+/// starts with a [`plain_start`] byte: one branch-free scan.
+fn all_plain_starts(lines: &[u8]) -> bool {
+    let Some(&first) = lines.first() else {
+        return true;
+    };
+    let other = lines
+        .iter()
+        .zip(&lines[1..])
+        .fold(false, |other, (&a, &b)| {
+            other | ((a == b'\n') & !plain_start(b))
+        });
+    plain_start(first) && !other
+}
+
 /// Whether line `lineno` holds data: not blank, not a comment.
-fn is_data(line: &[u8], lineno: usize) -> bool {
+pub(super) fn is_data(line: &[u8], lineno: usize) -> bool {
     let first = line
         .iter()
         .position(|b| !matches!(b, b' ' | b'\t' | b'\r' | 0x0b | 0x0c));
@@ -284,7 +328,7 @@ impl<'a> Text<'a> {
             return Ok(Some(0));
         };
         let mut fields = Vec::new();
-        split(text, &mut fields);
+        let separator = split(text, &mut fields);
         if self.header.is_none() && fields.iter().all(|f| is_name(f)) {
             self.header = Some(
                 fields
@@ -335,7 +379,7 @@ impl<'a> Text<'a> {
                 )
             })
             .collect::<Result<_>>()?;
-        let rows = Rows::new(self.timed, self.factor, n_fields, wanted);
+        let rows = Rows::new(self.timed, self.factor, n_fields, wanted, separator);
         let row = rows.row(text, lineno)?;
         self.rows = Some(rows);
         self.first_time = row.time;
@@ -468,46 +512,48 @@ impl<'a> Text<'a> {
             )
         };
         let steps = || stamps().zip(stamps().skip(1));
-        for ((_, ta, _), (lb, tb, _)) in steps() {
-            let step = tb - ta;
-            if step <= 0.0 {
-                bail!("line {lb}: time {tb} s does not increase after {ta} s");
-            }
-            if !step.is_finite() {
-                bail!(
-                    "line {lb}: time step from {} s to {} s is out of range",
-                    fmt_sig(ta),
-                    fmt_sig(tb)
-                );
-            }
-        }
-        let reference = match self.reference {
-            Some(r) => r,
-            None => {
-                let mut first: Vec<f64> = steps()
-                    .take(REFERENCE_STEPS)
-                    .map(|((_, ta, _), (_, tb, _))| tb - ta)
-                    .collect();
-                if first.is_empty() {
-                    return Ok(());
-                }
-                first.sort_by(f64::total_cmp);
-                let r = first[first.len() / 2];
-                self.reference = Some(r);
-                r
-            }
+        // The typical step: the median of the first steps of the file.
+        let reference = self.reference.or_else(|| {
+            let mut first: Vec<f64> = steps()
+                .take(REFERENCE_STEPS)
+                .map(|((_, ta, _), (_, tb, _))| tb - ta)
+                .collect();
+            first.sort_by(f64::total_cmp);
+            first.get(first.len() / 2).copied()
+        });
+        let Some(reference) = reference else {
+            return Ok(());
         };
-        for ((_, ta, ra), (lb, tb, rb)) in steps() {
-            let step = tb - ta;
-            if (step - reference).abs() > step_tolerance(reference, ra.max(rb)) {
+        let uniform = |((_, ta, ra), (_, tb, rb)): ((usize, f64, f64), (usize, f64, f64))| {
+            ((tb - ta) - reference).abs() <= step_tolerance(reference, ra.max(rb))
+        };
+        // The common case in one branch-free scan: every step uniform (so
+        // positive and finite, the typical step being positive).
+        if !(reference > 0.0 && steps().fold(true, |all, s| all & uniform(s))) {
+            // The first bad step in the file's order, by the order of the checks.
+            for ((_, ta, _), (lb, tb, _)) in steps() {
+                let step = tb - ta;
+                if step <= 0.0 {
+                    bail!("line {lb}: time {tb} s does not increase after {ta} s");
+                }
+                if !step.is_finite() {
+                    bail!(
+                        "line {lb}: time step from {} s to {} s is out of range",
+                        fmt_sig(ta),
+                        fmt_sig(tb)
+                    );
+                }
+            }
+            if let Some(((_, ta, _), (lb, tb, _))) = steps().find(|&s| !uniform(s)) {
                 bail!(
                     "line {lb}: time step {} s differs from the typical step {} s by more than 1 % \
                      (uniform sampling required)",
-                    fmt_sig(step),
+                    fmt_sig(tb - ta),
                     fmt_sig(reference)
                 );
             }
         }
+        self.reference = Some(reference);
         let (&l, &r) = (lines.last().unwrap_or(&0), res.last().unwrap_or(&0.0));
         self.previous = Some((l, last_t, r));
         Ok(())

@@ -1,27 +1,22 @@
-//! The rows of a text file read on two threads: one thread reads blocks of
-//! whole lines (about [`BLOCK_BYTES`]) from the file and hands them in turn
-//! to two parsing threads; the reader of the signal takes their rows back in the file's
-//! order. Memory stays a few blocks, whatever the file's length.
+//! The rows of a text file read on two threads, each in turn reading a
+//! block of whole lines (about [`BLOCK_BYTES`]) from the file and parsing
+//! it while the other reads the next; the reader of the signal takes their
+//! rows back in the file's order. Each thread parses the bytes it has just
+//! read (still in its core's cache), and memory stays a few blocks, whatever
+//! the file's length.
 
 use std::fs::File;
-use std::io::{BufRead, BufReader};
+use std::io::{BufReader, Read};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::{Arc, Condvar, Mutex};
 
 use anyhow::{Result, anyhow};
 
 use super::CHUNK_ROWS;
 use super::rows::{Parsed, Rows};
 
-/// Bytes of text in a block handed to a parsing thread (whole lines).
+/// Bytes of text in a block (whole lines).
 const BLOCK_BYTES: usize = 1 << 18;
-
-/// A block of lines as read: the number of its first line, the bytes of
-/// its lines, and whether it ends the file (or the read error that did).
-struct Lines {
-    first: usize,
-    bytes: Vec<u8>,
-    end: Option<Option<std::io::Error>>,
-}
 
 /// A block of lines as parsed: its rows up to the first bad line, and the
 /// error of that line (or of reading), if any.
@@ -31,9 +26,30 @@ struct Block {
     end: bool,
 }
 
+/// The file as the two threads share it, taken in turn.
+struct Source {
+    file: File,
+    /// The start of a line that goes on in the next block.
+    carry: Vec<u8>,
+    /// The number of the last line handed out.
+    lineno: usize,
+    /// Blocks handed out: block `k` goes to thread `k % 2`.
+    turn: usize,
+    /// The end of the file, a read error or a thread's end: no more blocks.
+    done: bool,
+}
+
+/// A block of lines as read: the number of its first line, its bytes, and
+/// whether it ends the file (or the read error that did).
+struct Lines {
+    first: usize,
+    bytes: Vec<u8>,
+    end: Option<Option<std::io::Error>>,
+}
+
 /// The rows of a file being read on other threads.
 pub(super) struct Threads {
-    /// The parsers' blocks, taken in turn.
+    /// The threads' blocks, taken in turn.
     blocks: [Receiver<Block>; 2],
     next: usize,
     /// The block being handed out, from row `taken`.
@@ -53,67 +69,30 @@ impl Threads {
     /// Starts reading `input` after line `lineno`, its rows by `rows`
     /// (`columns` values each).
     pub(super) fn start(
-        mut input: BufReader<File>,
-        mut lineno: usize,
+        input: BufReader<File>,
+        lineno: usize,
         rows: &Rows,
         columns: usize,
     ) -> Threads {
-        let (to_a, lines_a) = sync_channel::<Lines>(1);
-        let (to_b, lines_b) = sync_channel::<Lines>(1);
-        let (block_a, blocks_a) = sync_channel::<Block>(1);
-        let (block_b, blocks_b) = sync_channel::<Block>(1);
-        for (lines, blocks) in [(lines_a, block_a), (lines_b, block_b)] {
-            let rows = rows.clone();
-            std::thread::spawn(move || parse(rows, columns, &lines, &blocks));
+        let source = Source {
+            // What the buffer holds beyond the lines read already.
+            carry: input.buffer().to_vec(),
+            file: input.into_inner(),
+            lineno,
+            turn: 0,
+            done: false,
+        };
+        let shared = Arc::new((Mutex::new(source), Condvar::new()));
+        let mut receivers = Vec::new();
+        for me in 0..2 {
+            let (to, from) = sync_channel::<Block>(1);
+            let (rows, shared) = (rows.clone(), Arc::clone(&shared));
+            std::thread::spawn(move || read_and_parse(me, &shared, rows, columns, &to));
+            receivers.push(from);
         }
-        std::thread::spawn(move || {
-            let parsers: [SyncSender<Lines>; 2] = [to_a, to_b];
-            // The start of a line that goes on in the next block.
-            let mut carry = Vec::new();
-            for k in 0.. {
-                let mut bytes = std::mem::take(&mut carry);
-                let mut end = None;
-                loop {
-                    let buf = match input.fill_buf() {
-                        Ok(buf) => buf,
-                        Err(e) => {
-                            end = Some(Some(e));
-                            break;
-                        }
-                    };
-                    if buf.is_empty() {
-                        end = Some(None);
-                        break;
-                    }
-                    let take = buf.len().min(BLOCK_BYTES);
-                    let line_end = memchr::memrchr(b'\n', &buf[..take]).is_some();
-                    bytes.extend_from_slice(&buf[..take]);
-                    input.consume(take);
-                    if line_end && bytes.len() >= BLOCK_BYTES {
-                        break;
-                    }
-                }
-                // Whole lines; at the end of the file, the last line whether
-                // it ends or not; after a read error, not the line it cut.
-                if !matches!(end, Some(None)) {
-                    let cut = memchr::memrchr(b'\n', &bytes).map_or(0, |i| i + 1);
-                    carry = bytes.split_off(cut);
-                }
-                let count = memchr::memchr_iter(b'\n', &bytes).count();
-                let done = end.is_some();
-                let lines = Lines {
-                    first: lineno + 1,
-                    bytes,
-                    end,
-                };
-                if parsers[k % 2].send(lines).is_err() || done {
-                    break;
-                }
-                lineno += count;
-            }
-        });
+        let [a, b]: [Receiver<Block>; 2] = receivers.try_into().unwrap_or_else(|_| unreachable!());
         Threads {
-            blocks: [blocks_a, blocks_b],
+            blocks: [a, b],
             next: 0,
             current: Parsed::default(),
             taken: 0,
@@ -151,23 +130,20 @@ impl Threads {
     }
 }
 
-/// A parsing thread: blocks of lines in, their rows out.
-fn parse(mut rows: Rows, columns: usize, lines: &Receiver<Lines>, blocks: &SyncSender<Block>) {
-    while let Ok(Lines { first, bytes, end }) = lines.recv() {
+/// Thread `me` (0 or 1): on its turn, the next block of lines read from the
+/// file; then its rows, parsed while the other thread reads.
+fn read_and_parse(
+    me: usize,
+    shared: &(Mutex<Source>, Condvar),
+    mut rows: Rows,
+    columns: usize,
+    blocks: &SyncSender<Block>,
+) {
+    let (lock, turns) = shared;
+    while let Some(Lines { first, bytes, end }) = next_lines(me, lock, turns) {
         let mut parsed = Parsed::default();
         parsed.clear(columns);
-        let mut error = None;
-        for (i, line) in bytes.split_inclusive(|&b| b == b'\n').enumerate() {
-            // As `next_line`: without `\n` or `\r\n`.
-            let line = match line.strip_suffix(b"\n") {
-                Some(l) => l.strip_suffix(b"\r").unwrap_or(l),
-                None => line,
-            };
-            if let Err(e) = rows.read(line, first + i, &mut parsed) {
-                error = Some(e);
-                break;
-            }
-        }
+        let mut error = rows.read_lines(&bytes, first, &mut parsed).err();
         let end = match end {
             Some(Some(e)) => {
                 error = error.or_else(|| Some(anyhow!("cannot read: {e}")));
@@ -182,7 +158,60 @@ fn parse(mut rows: Rows, columns: usize, lines: &Receiver<Lines>, blocks: &SyncS
             end,
         };
         if blocks.send(block).is_err() || end {
-            return;
+            break;
         }
     }
+    // No more blocks from this thread: the other one stops at its turn.
+    if let Ok(mut source) = lock.lock() {
+        source.done = true;
+    }
+    turns.notify_all();
+}
+
+/// Waits for turn `me` and reads the next block of lines: whole lines; at
+/// the end of the file, the last line whether it ends or not; after a read
+/// error, not the line it cut. `None` once there are no more blocks.
+fn next_lines(me: usize, lock: &Mutex<Source>, turns: &Condvar) -> Option<Lines> {
+    let mut source = lock.lock().ok()?;
+    while source.turn % 2 != me && !source.done {
+        source = turns.wait(source).ok()?;
+    }
+    if source.done {
+        return None;
+    }
+    let source = &mut *source;
+    let mut bytes = std::mem::take(&mut source.carry);
+    bytes.reserve(BLOCK_BYTES);
+    let mut end = None;
+    loop {
+        // Straight into the block, without a buffer between.
+        let before = bytes.len();
+        match (&mut source.file)
+            .take(BLOCK_BYTES as u64)
+            .read_to_end(&mut bytes)
+        {
+            Err(e) => {
+                end = Some(Some(e));
+                break;
+            }
+            Ok(0) => {
+                end = Some(None);
+                break;
+            }
+            Ok(_) => {}
+        }
+        if bytes.len() >= BLOCK_BYTES && memchr::memrchr(b'\n', &bytes[before..]).is_some() {
+            break;
+        }
+    }
+    if !matches!(end, Some(None)) {
+        let cut = memchr::memrchr(b'\n', &bytes).map_or(0, |i| i + 1);
+        source.carry = bytes.split_off(cut);
+    }
+    let first = source.lineno + 1;
+    source.lineno += memchr::memchr_iter(b'\n', &bytes).count();
+    source.turn += 1;
+    source.done = end.is_some();
+    turns.notify_all();
+    Some(Lines { first, bytes, end })
 }
