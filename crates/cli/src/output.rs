@@ -166,7 +166,8 @@ fn cell_csv(c: &Cell) -> String {
 
 /// A number in the fewest digits that read back as the same `f64`: whole
 /// numbers below 10^15 as integers (`3`, `-0`), others shortest round-trip
-/// (`0.001`, `2.371692252312041e-20`); non-finite as `NaN`, `inf`, `-inf`.
+/// (`0.001`, `2.371692252312041e-20`, `1e+300`; the `zmij` crate); non-finite
+/// as `NaN`, `inf`, `-inf`.
 pub fn fmt_full(v: f64) -> String {
     let mut s = String::new();
     push_full(&mut s, v);
@@ -175,7 +176,8 @@ pub fn fmt_full(v: f64) -> String {
 
 /// [`fmt_full`] appended to `out`.
 pub fn push_full(out: &mut String, v: f64) {
-    if v.is_finite() && v.fract() == 0.0 && v.abs() < 1e15 {
+    // An integer below 1e15 in magnitude (exact in an i64 and back).
+    if v.abs() < 1e15 && (v as i64) as f64 == v {
         if v == 0.0 && v.is_sign_negative() {
             out.push_str("-0");
         } else {
@@ -184,7 +186,7 @@ pub fn push_full(out: &mut String, v: f64) {
             let _ = write!(out, "{}", v as i64);
         }
     } else if v.is_finite() {
-        out.push_str(ryu::Buffer::new().format_finite(v));
+        out.push_str(zmij::Buffer::new().format_finite(v));
     } else {
         out.push_str(&format!("{v}"));
     }
@@ -559,7 +561,7 @@ mod tests {
         }
         assert_eq!(
             t.to_csv().unwrap(),
-            "a\n-2.371692252312041e-20\n0.001\n-0\n1e300\n123456789012345\n0.30000000000000004\n"
+            "a\n-2.371692252312041e-20\n0.001\n-0\n1e+300\n123456789012345\n0.30000000000000004\n"
         );
     }
 
