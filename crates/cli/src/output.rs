@@ -177,7 +177,7 @@ pub fn fmt_full(v: f64) -> String {
 /// [`fmt_full`] appended to `out`.
 pub fn push_full(out: &mut String, v: f64) {
     // An integer below 1e15 in magnitude (exact in an i64 and back).
-    if v.abs() < 1e15 && (v as i64) as f64 == v {
+    if v.abs() < 1e15 && v - (v as i64) as f64 == 0.0 {
         if v == 0.0 && v.is_sign_negative() {
             out.push_str("-0");
         } else {
