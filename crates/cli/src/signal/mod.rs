@@ -328,50 +328,58 @@ impl<'a> SignalReader<'a> {
         columns: &[Option<&str>],
         options: &ReadOptions,
     ) -> Result<SignalReader<'a>> {
-        let fail = |e: anyhow::Error| anyhow!("{name}: {e:#}");
         check_rate(options)?;
         let mut text = Text::new(input, options);
-        let first = text.start(columns, &count).map_err(fail)?;
-        let (len, start_s, dt_s) = text.sampling(first, &count, options).map_err(fail)?;
-        let columns = text.column_names();
-        let chunk = vec![Vec::with_capacity(CHUNK_ROWS); columns.len()];
-        Ok(SignalReader {
-            name,
-            columns,
-            start_s,
-            dt_s,
-            len,
-            source: Source::Text(Box::new(text)),
-            chunk,
-            delivered: 0,
-        })
+        let first = text
+            .start(columns, &count)
+            .map_err(|e| anyhow!("{name}: {e:#}"))?;
+        SignalReader::text_reader(text, first, count, name, options, None)
     }
 
     /// The reader of a file read whole by its checking pass, handing out
     /// the values kept.
     fn kept(
-        kept: Kept<'_>,
+        kept: Kept<'a>,
         count: Prepass,
         name: String,
         options: &ReadOptions,
-    ) -> Result<SignalReader<'static>> {
-        let fail = |e: anyhow::Error| anyhow!("{name}: {e:#}");
+    ) -> Result<SignalReader<'a>> {
         check_rate(options)?;
         let Kept {
-            mut text,
+            text,
             first,
             chunks,
         } = kept;
-        let (len, start_s, dt_s) = text.sampling(first, &count, options).map_err(fail)?;
+        SignalReader::text_reader(text, first, count, name, options, Some(chunks))
+    }
+
+    /// The reader of a text file whose first data line `first` is found:
+    /// the rows read on from `text`, or the `kept` chunks of its checking
+    /// pass.
+    fn text_reader(
+        mut text: Text<'a>,
+        first: usize,
+        count: Prepass,
+        name: String,
+        options: &ReadOptions,
+        kept: Option<VecDeque<(usize, Vec<Vec<f64>>)>>,
+    ) -> Result<SignalReader<'a>> {
+        let (len, start_s, dt_s) = text
+            .sampling(first, &count, options)
+            .map_err(|e| anyhow!("{name}: {e:#}"))?;
         let columns = text.column_names();
         let chunk = vec![Vec::with_capacity(CHUNK_ROWS); columns.len()];
+        let source = match kept {
+            Some(chunks) => Source::Kept(chunks),
+            None => Source::Text(Box::new(text)),
+        };
         Ok(SignalReader {
             name,
             columns,
             start_s,
             dt_s,
             len,
-            source: Source::Kept(chunks),
+            source,
             chunk,
             delivered: 0,
         })
