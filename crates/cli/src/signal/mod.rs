@@ -282,10 +282,13 @@ impl<'a> SignalReader<'a> {
                 false => wav(f64::INFINITY),
             };
         }
-        let first = BufReader::with_capacity(READ_BUFFER, open()?);
         let count = match checked {
-            None => Prepass::count(first).map_err(|e| anyhow!("{name}: {e:#}"))?,
+            None => {
+                let open = || File::open(path).map_err(|e| anyhow!("cannot read: {e}"));
+                Prepass::count_file(&open).map_err(|e| anyhow!("{name}: {e:#}"))?
+            }
             Some((max_abs, keep)) => {
+                let first = BufReader::with_capacity(READ_BUFFER, open()?);
                 let pass = Prepass::validate(Input::File(first), columns, options, max_abs, keep)
                     .map_err(|e| anyhow!("{name}: {e:#}"))?;
                 if let Some(kept) = pass.kept {

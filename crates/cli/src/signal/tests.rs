@@ -534,4 +534,25 @@ proptest::proptest! {
         });
         proptest::prop_assert_eq!(count.last_time, last_time);
     }
+
+    /// A file counted in two halves at once counts as one pass over it,
+    /// wherever its middle falls.
+    #[test]
+    fn a_file_counted_in_halves_counts_as_one_pass(
+        lines in proptest::collection::vec("[0-9#\t\r x-]{0,6}", 0..60),
+        last_ending in proptest::bool::ANY,
+    ) {
+        let mut text = lines.join("\n");
+        if last_ending {
+            text.push('\n');
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f.csv");
+        std::fs::write(&path, &text).unwrap();
+        let open = || std::fs::File::open(&path).map_err(|e| anyhow!("{e}"));
+        let halves = text::Prepass::count_split(&open, 1).unwrap();
+        let whole = text::Prepass::count(text.as_bytes()).unwrap();
+        proptest::prop_assert_eq!(halves.data_lines, whole.data_lines);
+        proptest::prop_assert_eq!(halves.last_time, whole.last_time);
+    }
 }

@@ -4,7 +4,7 @@
 
 use std::collections::VecDeque;
 use std::fs::File;
-use std::io::{BufRead, BufReader, Cursor};
+use std::io::{BufRead, BufReader, Cursor, Seek, SeekFrom};
 
 use anyhow::{Result, anyhow, bail};
 
@@ -45,86 +45,108 @@ pub(super) struct Prepass {
 }
 
 impl Prepass {
-    /// Counts the lines and reads the first field of the last one: the
-    /// lines found in the buffer as it is (`memchr`). A run of whole lines
-    /// that all start with a plain byte ([`plain_start`]) is all data and
-    /// counted at once; any other run line by line, each classified from
-    /// its first byte that is not white space.
+    /// Counts the lines and reads the first field of the last one (see
+    /// [`Counter`]).
     pub(super) fn count(mut input: impl BufRead) -> Result<Prepass> {
-        // A line across two buffers; the last data line (when it is in an
-        // earlier buffer).
-        let mut carry = Vec::new();
-        let mut last = Vec::new();
-        let (mut lineno, mut data_lines) = (0, 0);
+        let mut counter = Counter::default();
         loop {
             let buf = input.fill_buf().map_err(|e| anyhow!("cannot read: {e}"))?;
             if buf.is_empty() {
                 break;
             }
+            counter.feed(buf);
             let n = buf.len();
-            // The line begun in an earlier buffer, up to its end here.
-            let mut start = 0;
-            if !carry.is_empty() {
-                let Some(end) = memchr::memchr(b'\n', buf) else {
-                    carry.extend_from_slice(buf);
-                    input.consume(n);
-                    continue;
-                };
-                lineno += 1;
-                carry.extend_from_slice(&buf[..end]);
-                if is_data(line_of(&carry), lineno) {
-                    data_lines += 1;
-                    std::mem::swap(&mut carry, &mut last);
-                }
-                carry.clear();
-                start = end + 1;
-            }
-            // The whole lines that start in this buffer.
-            let whole = memchr::memrchr(b'\n', &buf[start..]).map_or(start, |i| start + i + 1);
-            let lines = &buf[start..whole];
-            // The last data line among them.
-            let mut data_in_buf = None;
-            if all_plain_starts(lines) {
-                let count = memchr::memchr_iter(b'\n', lines).count();
-                lineno += count;
-                data_lines += count;
-                if count > 0 {
-                    let from =
-                        memchr::memrchr(b'\n', &lines[..lines.len() - 1]).map_or(0, |i| i + 1);
-                    data_in_buf = Some((start + from, whole - 1));
-                }
-            } else {
-                let base = start;
-                for end in memchr::memchr_iter(b'\n', lines).map(|i| base + i) {
-                    lineno += 1;
-                    if is_data(line_of(&buf[start..end]), lineno) {
-                        data_lines += 1;
-                        data_in_buf = Some((start, end));
-                    }
-                    start = end + 1;
-                }
-            }
-            if let Some((s, e)) = data_in_buf {
-                last.clear();
-                last.extend_from_slice(&buf[s..e]);
-            }
-            carry.extend_from_slice(&buf[whole..]);
             input.consume(n);
         }
-        // A last line without a line ending.
-        if !carry.is_empty() && is_data(&carry, lineno + 1) {
-            data_lines += 1;
-            last = carry;
+        Ok(counter.finish())
+    }
+
+    /// [`Prepass::count`] of the file `open` opens: a file of at least
+    /// [`SPLIT_BYTES`] on a machine with a second core is counted in two
+    /// halves at once, the first up to the end of the line that crosses the
+    /// middle, the second from there.
+    pub(super) fn count_file(open: &(dyn Fn() -> Result<File> + Sync)) -> Result<Prepass> {
+        Prepass::count_split(open, SPLIT_BYTES)
+    }
+
+    /// [`Prepass::count_file`], the file split from `split_bytes`.
+    pub(super) fn count_split(
+        open: &(dyn Fn() -> Result<File> + Sync),
+        split_bytes: u64,
+    ) -> Result<Prepass> {
+        let file = open()?;
+        let len = file.metadata().map_or(0, |m| m.len());
+        if len < split_bytes || !threads::worthwhile() {
+            return Prepass::count(BufReader::with_capacity(1 << 20, file));
         }
-        let last = line_of(&last);
-        let last_time = std::str::from_utf8(last).ok().and_then(|text| {
-            let mut fields = Vec::new();
-            let sep = split(text.trim(), &mut fields);
-            number(fields.first()?.as_bytes(), sep.decimal_comma())
-        });
-        Ok(Prepass {
-            data_lines,
-            last_time,
+        let middle = len / 2;
+        std::thread::scope(|scope| {
+            let second = scope.spawn(|| -> Result<Option<Counter>> {
+                let mut file = open()?;
+                file.seek(SeekFrom::Start(middle))
+                    .map_err(|e| anyhow!("cannot read: {e}"))?;
+                let mut input = BufReader::with_capacity(1 << 20, file);
+                // Skip the end of the line that crosses the middle.
+                let mut skipped = Vec::new();
+                input
+                    .read_until(b'\n', &mut skipped)
+                    .map_err(|e| anyhow!("cannot read: {e}"))?;
+                if skipped.last() != Some(&b'\n') {
+                    return Ok(None);
+                }
+                // Its lines are never the first of the file.
+                let mut counter = Counter {
+                    lineno: 1,
+                    ..Counter::default()
+                };
+                loop {
+                    let buf = input.fill_buf().map_err(|e| anyhow!("cannot read: {e}"))?;
+                    if buf.is_empty() {
+                        return Ok(Some(counter));
+                    }
+                    counter.feed(buf);
+                    let n = buf.len();
+                    input.consume(n);
+                }
+            });
+            let mut first = Counter::default();
+            let mut input = BufReader::with_capacity(1 << 20, file);
+            let mut at = 0u64;
+            loop {
+                let buf = input.fill_buf().map_err(|e| anyhow!("cannot read: {e}"))?;
+                if buf.is_empty() {
+                    break;
+                }
+                let n = buf.len();
+                // Up to the first line ending at or after the middle.
+                let from = middle.saturating_sub(at).min(n as u64) as usize;
+                if let Some(i) = memchr::memchr(b'\n', &buf[from..]) {
+                    first.feed(&buf[..from + i + 1]);
+                    break;
+                }
+                first.feed(buf);
+                input.consume(n);
+                at += n as u64;
+            }
+            let second = second
+                .join()
+                .map_err(|_| anyhow!("cannot read: the counting thread stopped"))??;
+            Ok(match second {
+                None => first.finish(),
+                Some(second) => {
+                    let data_lines = first.data_lines;
+                    let first = first.finish();
+                    let second = second.finish();
+                    Prepass {
+                        data_lines: data_lines + second.data_lines,
+                        last_time: if second.data_lines > 0 {
+                            second.last_time
+                        } else {
+                            first.last_time
+                        },
+                    }
+                }
+            })
         })
     }
 
@@ -180,6 +202,94 @@ impl Prepass {
                 chunks,
             }),
         })
+    }
+}
+
+/// Files from this size are counted in two halves at once
+/// ([`Prepass::count_file`]).
+const SPLIT_BYTES: u64 = 1 << 24;
+
+/// The count of the data lines of bytes fed in order, and the last one: the
+/// lines found in each buffer as it is (`memchr`). A run of whole lines that
+/// all start with a plain byte ([`plain_start`]) is all data and counted at
+/// once; any other run line by line, each classified from its first byte
+/// that is not white space.
+#[derive(Debug, Default)]
+struct Counter {
+    /// A line across two buffers.
+    carry: Vec<u8>,
+    /// The last data line (when it is in an earlier buffer).
+    last: Vec<u8>,
+    lineno: usize,
+    data_lines: usize,
+}
+
+impl Counter {
+    fn feed(&mut self, buf: &[u8]) {
+        // The line begun in an earlier buffer, up to its end here.
+        let mut start = 0;
+        if !self.carry.is_empty() {
+            let Some(end) = memchr::memchr(b'\n', buf) else {
+                self.carry.extend_from_slice(buf);
+                return;
+            };
+            self.lineno += 1;
+            self.carry.extend_from_slice(&buf[..end]);
+            if is_data(line_of(&self.carry), self.lineno) {
+                self.data_lines += 1;
+                std::mem::swap(&mut self.carry, &mut self.last);
+            }
+            self.carry.clear();
+            start = end + 1;
+        }
+        // The whole lines that start in this buffer.
+        let whole = memchr::memrchr(b'\n', &buf[start..]).map_or(start, |i| start + i + 1);
+        let lines = &buf[start..whole];
+        // The last data line among them.
+        let mut data_in_buf = None;
+        if all_plain_starts(lines) {
+            let count = memchr::memchr_iter(b'\n', lines).count();
+            self.lineno += count;
+            self.data_lines += count;
+            if count > 0 {
+                let from = memchr::memrchr(b'\n', &lines[..lines.len() - 1]).map_or(0, |i| i + 1);
+                data_in_buf = Some((start + from, whole - 1));
+            }
+        } else {
+            let base = start;
+            for end in memchr::memchr_iter(b'\n', lines).map(|i| base + i) {
+                self.lineno += 1;
+                if is_data(line_of(&buf[start..end]), self.lineno) {
+                    self.data_lines += 1;
+                    data_in_buf = Some((start, end));
+                }
+                start = end + 1;
+            }
+        }
+        if let Some((s, e)) = data_in_buf {
+            self.last.clear();
+            self.last.extend_from_slice(&buf[s..e]);
+        }
+        self.carry.extend_from_slice(&buf[whole..]);
+    }
+
+    /// The count, with a last line without a line ending, and the first
+    /// field of the last data line.
+    fn finish(mut self) -> Prepass {
+        if !self.carry.is_empty() && is_data(&self.carry, self.lineno + 1) {
+            self.data_lines += 1;
+            self.last = self.carry;
+        }
+        let last = line_of(&self.last);
+        let last_time = std::str::from_utf8(last).ok().and_then(|text| {
+            let mut fields = Vec::new();
+            let sep = split(text.trim(), &mut fields);
+            number(fields.first()?.as_bytes(), sep.decimal_comma())
+        });
+        Prepass {
+            data_lines: self.data_lines,
+            last_time,
+        }
     }
 }
 
