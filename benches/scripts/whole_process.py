@@ -5,7 +5,11 @@ Each side runs as its own process; wall time and peak resident memory
 (GNU time's %M of the child) are printed for both, with the ratios.
 
     python3 benches/scripts/whole_process.py [--wbv target/release/wbv] [--samples 1000000]
-        [--hours 1] [--skip-iso2631]
+        [--hours 1] [--repeats 3] [--skip-iso2631]
+
+Each timing is the shortest of --repeats runs of that side (the spread of the
+runs follows it in brackets): on a shared 2-core machine one run of the same
+binary can take 1.5x another.
 
 Work:
   simulate   20-DoF chain (benches/scripts/chain_24dof.py rule, 20 bodies), N
@@ -184,6 +188,7 @@ def main():
     ap.add_argument("--wbv", default=os.path.join(ROOT, "target", "release", "wbv"))
     ap.add_argument("--samples", type=int, default=1_000_000)
     ap.add_argument("--hours", type=float, default=1.0)
+    ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-iso2631", action="store_true")
     args = ap.parse_args()
     wbv, n, fs = args.wbv, args.samples, 1000.0
@@ -195,8 +200,14 @@ def main():
     print(f"ended {ended}, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
+def spread(times):
+    return f"[{min(times):.3f}-{max(times):.3f} s over {len(times)}]"
+
+
 def measure(args, wbv, n, fs, tmp):
     import json
+
+    reps = max(1, args.repeats)
 
     m20 = os.path.join(tmp, "chain20.json")
     json.dump(chain(20), open(m20, "w"))
@@ -209,26 +220,32 @@ def measure(args, wbv, n, fs, tmp):
 
     # simulate, 20-DoF chain, one output
     out = os.path.join(tmp, "out20.csv")
-    w1, r1, _ = run([wbv, "simulate", m20, "--accel", seat, "--output", "b19.z", "--format", "csv"], out)
-    w1b, _, _ = run([wbv, "simulate", m20, "--accel", seat, "--output", "b19.z", "--format", "csv"], out + ".2")
-    same = open(out, "rb").read() == open(out + ".2", "rb").read()
-    nums = np.loadtxt(out, delimiter=",", skiprows=1, dtype=str)
+    sim20 = [wbv, "simulate", m20, "--accel", seat, "--output", "b19.z", "--format", "csv"]
+    runs = [run(sim20, out + f".{k}") for k in range(max(2, reps))]
+    w1s, r1 = [w for w, _, _ in runs], max(r for _, r, _ in runs)
+    same = open(out + ".0", "rb").read() == open(out + ".1", "rb").read()
+    nums = np.loadtxt(out + ".0", delimiter=",", skiprows=1, dtype=str)
     roundtrip = all(shortest(s) for s in nums[:, 1])
-    w_py, r_py, data = run(py(PY_SIMULATE, m20, seat, "b19.z"))
-    pyr = json.loads(data)
-    best = min(w1, w1b)
-    print(f"simulate 20-DoF, 1 output: wbv whole process {best:.3f} s, peak RSS {r1:.1f} MB; "
-          f"scipy lsim alone {pyr['lsim_s']:.3f} s (pandas read {pyr['read_s']:.3f} s, "
-          f"process {w_py:.2f} s, peak RSS {r_py:.0f} MB); ratio lsim/wbv {pyr['lsim_s'] / best:.1f}x")
+    pys = [run(py(PY_SIMULATE, m20, seat, "b19.z")) for _ in range(reps)]
+    lsim = [json.loads(d)["lsim_s"] for _, _, d in pys]
+    pyr = json.loads(pys[0][2])
+    w_py, r_py = pys[0][0], max(r for _, r, _ in pys)
+    best = min(w1s)
+    print(f"simulate 20-DoF, 1 output: wbv whole process {best:.3f} s {spread(w1s)}, peak RSS "
+          f"{r1:.1f} MB; scipy lsim alone {min(lsim):.3f} s {spread(lsim)} (pandas read "
+          f"{pyr['read_s']:.3f} s, process {w_py:.2f} s, peak RSS {r_py:.0f} MB); "
+          f"ratio lsim/wbv {min(lsim) / best:.1f}x")
     print(f"  output byte-identical between runs: {same}; every number in its shortest "
           f"round-trip spelling: {roundtrip}")
 
     # simulate, 24 outputs
     out24 = os.path.join(tmp, "out24.csv")
-    w24, r24, _ = run([wbv, "simulate", m24, "--accel", seat, "--format", "csv"], out24)
+    sim24 = [wbv, "simulate", m24, "--accel", seat, "--format", "csv"]
+    runs = [run(sim24, out24) for _ in range(reps)]
+    w24s, r24 = [w for w, _, _ in runs], max(r for _, r, _ in runs)
     # The 4x record's output (2 GB) goes to /dev/null: only its memory matters.
     w24b, r24b, _ = run([wbv, "simulate", m24, "--accel", seat4, "--format", "csv"], os.devnull)
-    print(f"simulate 24-DoF, 24 outputs: {w24:.3f} s, peak RSS {r24:.1f} MB; "
+    print(f"simulate 24-DoF, 24 outputs: {min(w24s):.3f} s {spread(w24s)}, peak RSS {r24:.1f} MB; "
           f"4x record {w24b:.3f} s, peak RSS {r24b:.1f} MB (+{r24b - r24:.1f} MB); "
           f"output {os.path.getsize(out24) / 1e6:.0f} MB")
 
@@ -239,18 +256,24 @@ def measure(args, wbv, n, fs, tmp):
         size = os.path.getsize(seat3) / 1e6
         help_text = subprocess.run([wbv, "iso2631", "--help"], capture_output=True, text=True).stdout
         if "--x" in help_text:
-            wi, ri, _ = run([wbv, "iso2631", seat3, "--x", "ax", "--y", "ay", "--z", "az", "--format", "json"])
+            cmds = [[wbv, "iso2631", seat3, "--x", "ax", "--y", "ay", "--z", "az", "--format", "json"]]
             form = "3-axis command"
         else:
-            wi, ri = 0.0, 0.0
-            for col, w in (("ax", "wd"), ("ay", "wd"), ("az", "wk")):
-                t, r, _ = run([wbv, "iso2631", seat3, "--column", col, "--weighting", w, "--format", "json"])
-                wi, ri = wi + t, max(ri, r)
+            cmds = [[wbv, "iso2631", seat3, "--column", col, "--weighting", w, "--format", "json"]
+                    for col, w in (("ax", "wd"), ("ay", "wd"), ("az", "wk"))]
             form = "three runs, one per column"
-        wp, rp, data = run(py(PY_ISO, seat3))
-        print(f"iso2631 {args.hours:g} h 3-axis ({size:.0f} MB, {form}): wbv {wi:.3f} s, peak RSS "
-              f"{ri:.1f} MB; pandas+sosfilt+numpy {json.loads(data)['total_s']:.3f} s in the process "
-              f"({wp:.2f} s whole, peak RSS {rp:.0f} MB); ratio {json.loads(data)['total_s'] / wi:.1f}x")
+        wis, ri = [], 0.0
+        for _ in range(reps):
+            runs = [run(c) for c in cmds]
+            wis.append(sum(w for w, _, _ in runs))
+            ri = max([ri] + [r for _, r, _ in runs])
+        pys = [run(py(PY_ISO, seat3)) for _ in range(reps)]
+        tps = [json.loads(d)["total_s"] for _, _, d in pys]
+        wp, rp = pys[0][0], max(r for _, r, _ in pys)
+        print(f"iso2631 {args.hours:g} h 3-axis ({size:.0f} MB, {form}): wbv {min(wis):.3f} s "
+              f"{spread(wis)}, peak RSS {ri:.1f} MB; pandas+sosfilt+numpy {min(tps):.3f} s "
+              f"{spread(tps)} in the process ({wp:.2f} s whole, peak RSS {rp:.0f} MB); "
+              f"ratio {min(tps) / min(wis):.1f}x")
 
 
 if __name__ == "__main__":

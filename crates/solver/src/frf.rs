@@ -507,8 +507,16 @@ impl FrequencyResponse {
             }
             Route::Direct => {}
         }
-        let mut work: Option<BandWork> = None;
         let displacement = matches!(job.quantity, Quantity::Displacement { .. });
+        // The common case, in two branch-free scans: every value is the
+        // kernel's displacement at a frequency above 0 Hz.
+        if displacement
+            && trust.iter().fold(true, |all, t| all & (*t == Trust::Value))
+            && freqs_hz.iter().fold(true, |all, &f| all & (f != 0.0))
+        {
+            return Ok(());
+        }
+        let mut work: Option<BandWork> = None;
         for ((v, t), &f) in values.iter_mut().zip(&trust).zip(freqs_hz) {
             if displacement && *t == Trust::Value && f != 0.0 {
                 continue;
