@@ -6,7 +6,7 @@
 //! followed once.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use wbv_mdof::{Base, Body, Dof, Element, Model};
+use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model};
 
 /// `n` bodies of 10 kg in a vertical chain on the seat.
 pub fn body_chain(n: usize) -> Model {
@@ -16,12 +16,11 @@ pub fn body_chain(n: usize) -> Model {
     for i in 0..n {
         let name = format!("b{i}");
         m.bodies.push(Body::new(&name, 10.0, &[Dof::Z]));
-        m.elements.push(Element::new(
+        m.elements.push(Element::spring_damper(
             &format!("k{i}"),
             prev.as_str(),
             name.as_str(),
-            1e4,
-            100.0,
+            Coefficients { k: 1e4, c: 100.0 },
         ));
         prev = name;
     }
@@ -41,8 +40,12 @@ pub fn base_chain(n: usize) -> Model {
         });
     }
     m.bodies.push(Body::new("mass", 80.0, &[Dof::Z]));
-    m.elements
-        .push(Element::new("cushion", "mass", "base0", 8e4, 1e3));
+    m.elements.push(Element::spring_damper(
+        "cushion",
+        "mass",
+        "base0",
+        Coefficients { k: 8e4, c: 1e3 },
+    ));
     m
 }
 

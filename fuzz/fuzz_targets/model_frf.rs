@@ -4,7 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use wbv_mdof::{Axis, Base, Body, Dof, Element, Endpoint, Model};
+use wbv_mdof::{Axis, Base, Body, Coefficients, Dof, Element, Endpoint, Model};
 
 fn take(data: &mut &[u8]) -> f64 {
     if data.len() < 8 {
@@ -30,7 +30,7 @@ fuzz_target!(|bytes: &[u8]| {
             let name = format!("b{i}");
             m.bodies.push(Body::new(&name, take(&mut data), &[Dof::Z]));
             let parent: Endpoint = if i == 0 { "seat".into() } else { format!("b{}", i - 1).as_str().into() };
-            m.elements.push(Element::new(&format!("v{i}"), Endpoint::Named(name), parent, take(&mut data), take(&mut data)));
+            m.elements.push(Element::spring_damper(&format!("v{i}"), Endpoint::Named(name), parent, Coefficients { k: take(&mut data), c: take(&mut data) }));
         }
         check(&m, n);
         agree(&m, n);
@@ -48,15 +48,15 @@ fuzz_target!(|bytes: &[u8]| {
         let arm = take(&mut data);
         let own = if pitch { Endpoint::at(&name, arm, 0.0) } else { Endpoint::Named(name.clone()) };
         m.elements.push(
-            Element::new(&format!("v{i}"), own, parent.clone(), take(&mut data), take(&mut data))
+            Element::spring_damper(&format!("v{i}"), own, parent.clone(), Coefficients { k: take(&mut data), c: take(&mut data) })
                 .tilted(take(&mut data)),
         );
         m.elements.push(
-            Element::new(&format!("h{i}"), Endpoint::Named(name.clone()), parent.clone(), take(&mut data), take(&mut data))
+            Element::spring_damper(&format!("h{i}"), Endpoint::Named(name.clone()), parent.clone(), Coefficients { k: take(&mut data), c: take(&mut data) })
                 .along(Axis::X),
         );
         if pitch {
-            m.elements.push(Element::new(&format!("r{i}"), Endpoint::at(&name, -1.0, 0.0), parent, take(&mut data), 0.0));
+            m.elements.push(Element::spring_damper(&format!("r{i}"), Endpoint::at(&name, -1.0, 0.0), parent, Coefficients { k: take(&mut data), c: 0.0 }));
         }
     }
     check(&m, n);

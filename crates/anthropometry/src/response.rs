@@ -192,13 +192,18 @@ impl DirectResponse {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wbv_mdof::{Base, Body, Dof, Element};
+    use wbv_mdof::{Base, Body, Coefficients, Dof, Element};
 
     fn sdof(m: f64, k: f64, c: f64) -> Model {
         let mut model = Model::new("sdof");
         model.bodies.push(Body::new("head", m, &[Dof::Z]));
         model.bases.push(Base::new("seat"));
-        model.elements.push(Element::new("k", "head", "seat", k, c));
+        model.elements.push(Element::spring_damper(
+            "k",
+            "head",
+            "seat",
+            Coefficients { k, c },
+        ));
         model
     }
 

@@ -6,7 +6,7 @@
 //! model's base `floor`.
 
 use serde::{Deserialize, Serialize};
-use wbv_mdof::{Axis, Base, Body, Dof, Element, Joint, Model, SliderAxis};
+use wbv_mdof::{Axis, Base, Body, Coefficients, Dof, Element, Joint, Model, SliderAxis};
 
 use crate::ellipsoid::{DampingConvention, Ellipsoid, Tissue, damping, series};
 use crate::error::{Error, Result};
@@ -435,14 +435,16 @@ pub fn seated_9dof(subject: &Subject, backrest: Backrest, p: &Seated9Params) -> 
     for (name, a, b, k, m) in z {
         let k = sz * k;
         let c = damping(p.vertical_damping_ratio, k, m, p.convention);
-        model.elements.push(Element::new(name, a, b, k, c));
+        model
+            .elements
+            .push(Element::spring_damper(name, a, b, Coefficients { k, c }));
     }
     for (name, a, b, k, m) in x {
         let k = sx * k;
         let c = damping(p.horizontal_damping_ratio, k, m, p.convention);
         model
             .elements
-            .push(Element::new(name, a, b, k, c).along(Axis::X));
+            .push(Element::spring_damper(name, a, b, Coefficients { k, c }).along(Axis::X));
     }
     if let Backrest::Angle(beta) = backrest {
         model.bases.push(Base::moving_with("backrest", "seat"));
@@ -456,13 +458,24 @@ pub fn seated_9dof(subject: &Subject, backrest: Backrest, p: &Seated9Params) -> 
             p.convention,
         );
         // Backrest reclined by β toward the rear (−x): tilt the pair by −β.
-        model
-            .elements
-            .push(Element::new("backrest_z", "torso", "backrest", kz, cz).tilted(-beta));
         model.elements.push(
-            Element::new("backrest_x", "torso", "backrest", kx, cx)
-                .along(Axis::X)
-                .tilted(-beta),
+            Element::spring_damper(
+                "backrest_z",
+                "torso",
+                "backrest",
+                Coefficients { k: kz, c: cz },
+            )
+            .tilted(-beta),
+        );
+        model.elements.push(
+            Element::spring_damper(
+                "backrest_x",
+                "torso",
+                "backrest",
+                Coefficients { k: kx, c: cx },
+            )
+            .along(Axis::X)
+            .tilted(-beta),
         );
     }
     model.validate()?;
@@ -647,7 +660,9 @@ pub fn standing_6dof(subject: &Subject, p: &Standing6Params) -> Result<Model> {
     let conv = p.convention;
     let mut add = |name: &str, a: &str, b: &str, k: f64, xi: f64, body: &str| {
         let c = damping(xi, k, mass_of(body), conv);
-        model.elements.push(Element::new(name, a, b, k, c));
+        model
+            .elements
+            .push(Element::spring_damper(name, a, b, Coefficients { k, c }));
     };
     add("legs_k", "legs", "floor", leg, xi_leg, "legs");
     add("k1", "hips", "legs", hips, xi_hip, "hips");
@@ -662,12 +677,14 @@ pub fn standing_6dof(subject: &Subject, p: &Standing6Params) -> Result<Model> {
     );
     add("k3", "arms", "upper_torso", arm, xi_arm, "arms");
     add("k5", "head", "upper_torso", head, xi_head, "head");
-    model.elements.push(Element::new(
+    model.elements.push(Element::spring_damper(
         "ks",
         "upper_torso",
         "hips",
-        p.hip_torso_stiffness,
-        0.0,
+        Coefficients {
+            k: p.hip_torso_stiffness,
+            c: 0.0,
+        },
     ));
     model.validate()?;
     Ok(model)
@@ -745,9 +762,17 @@ pub fn wei_2000(set: WeiSet, backrest: Backrest) -> Result<Model> {
     ];
     model.bases = vec![Base::new("seat")];
     model.elements = vec![
-        Element::new("k", "pelvis", "seat", k, c),
-        Element::new("k1", "upper_body", "pelvis", 35776.0, 761.0),
-        Element::new("k2", "m2", "pelvis", k2, 458.0),
+        Element::spring_damper("k", "pelvis", "seat", Coefficients { k, c }),
+        Element::spring_damper(
+            "k1",
+            "upper_body",
+            "pelvis",
+            Coefficients {
+                k: 35776.0,
+                c: 761.0,
+            },
+        ),
+        Element::spring_damper("k2", "m2", "pelvis", Coefficients { k: k2, c: 458.0 }),
     ];
     let along_z = SliderAxis::default();
     model.joints = vec![
@@ -757,9 +782,18 @@ pub fn wei_2000(set: WeiSet, backrest: Backrest) -> Result<Model> {
     match backrest {
         Backrest::Angle(beta) => {
             model.bases.push(Base::moving_with("backrest", "seat"));
-            model
-                .elements
-                .push(Element::new("kb", "upper_body", "backrest", 13000.0, 100.0).tilted(-beta));
+            model.elements.push(
+                Element::spring_damper(
+                    "kb",
+                    "upper_body",
+                    "backrest",
+                    Coefficients {
+                        k: 13000.0,
+                        c: 100.0,
+                    },
+                )
+                .tilted(-beta),
+            );
             model.joints.push(Joint::slider(
                 "backrest_contact",
                 "backrest",
@@ -802,10 +836,42 @@ pub fn boileau_rakheja_1998() -> Result<Model> {
     ];
     model.bases = vec![Base::new("seat")];
     model.elements = vec![
-        Element::new("k1", "thighs_pelvis", "seat", 90000.0, 2064.0),
-        Element::new("k2", "lower_torso", "thighs_pelvis", 162800.0, 4585.0),
-        Element::new("k3", "upper_torso", "lower_torso", 183000.0, 4750.0),
-        Element::new("k4", "head", "upper_torso", 310000.0, 400.0),
+        Element::spring_damper(
+            "k1",
+            "thighs_pelvis",
+            "seat",
+            Coefficients {
+                k: 90000.0,
+                c: 2064.0,
+            },
+        ),
+        Element::spring_damper(
+            "k2",
+            "lower_torso",
+            "thighs_pelvis",
+            Coefficients {
+                k: 162800.0,
+                c: 4585.0,
+            },
+        ),
+        Element::spring_damper(
+            "k3",
+            "upper_torso",
+            "lower_torso",
+            Coefficients {
+                k: 183000.0,
+                c: 4750.0,
+            },
+        ),
+        Element::spring_damper(
+            "k4",
+            "head",
+            "upper_torso",
+            Coefficients {
+                k: 310000.0,
+                c: 400.0,
+            },
+        ),
     ];
     model.validate()?;
     Ok(model)
@@ -838,12 +904,14 @@ pub fn dri_stech_payne_1969() -> Result<Model> {
         .to_owned();
     model.bodies = vec![Body::new("upper_body", m, &[Dof::Z])];
     model.bases = vec![Base::new("seat")];
-    model.elements = vec![Element::new(
+    model.elements = vec![Element::spring_damper(
         "spine",
         "upper_body",
         "seat",
-        w * w * m,
-        2.0 * DRI_DAMPING_RATIO * w * m,
+        Coefficients {
+            k: w * w * m,
+            c: 2.0 * DRI_DAMPING_RATIO * w * m,
+        },
     )];
     model.validate()?;
     Ok(model)

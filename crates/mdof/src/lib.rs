@@ -12,13 +12,15 @@
 //! coordinates back to full coordinates, points and joint forces.
 //!
 //! ```
-//! use wbv_mdof::{Base, Body, Dof, Element, Model};
+//! use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model};
 //!
 //! // A mass on a spring-damper over a moving seat.
 //! let mut m = Model::new("SDOF");
 //! m.bodies.push(Body::new("mass", 80.0, &[Dof::Z]));
 //! m.bases.push(Base::new("seat"));
-//! m.elements.push(Element::new("cushion", "mass", "seat", 8.0e4, 1.0e3));
+//! m.elements.push(Element::spring_damper(
+//!     "cushion", "mass", "seat", Coefficients { k: 8.0e4, c: 1.0e3 },
+//! ));
 //! let sys = m.assemble()?;
 //! assert_eq!(sys.dof_labels(), ["mass.z"]);
 //! assert_eq!(sys.base_labels(), ["seat.z"]);

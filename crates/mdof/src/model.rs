@@ -221,17 +221,11 @@ impl Element {
         b: impl Into<Endpoint>,
         coefficients: Coefficients,
     ) -> Self {
-        Element::new(name, a, b, coefficients.k, coefficients.c)
-    }
-
-    /// A vertical element `name` between `a` and `b` (positional `k`, `c`;
-    /// [`Element::spring_damper`] names them).
-    pub fn new(name: &str, a: impl Into<Endpoint>, b: impl Into<Endpoint>, k: f64, c: f64) -> Self {
         Element {
             name: name.to_owned(),
             between: [a.into(), b.into()],
-            k,
-            c,
+            k: coefficients.k,
+            c: coefficients.c,
             axis: None,
             angle_deg: 0.0,
         }

@@ -177,8 +177,12 @@ fn element_to_itself_and_between_bases() {
     );
     let mut m = good();
     m.bases.push(wbv_mdof::Base::new("floor"));
-    m.elements
-        .push(wbv_mdof::Element::new("strut", "seat", "floor", 1.0, 0.0));
+    m.elements.push(wbv_mdof::Element::spring_damper(
+        "strut",
+        "seat",
+        "floor",
+        wbv_mdof::Coefficients { k: 1.0, c: 0.0 },
+    ));
     fails(
         &m,
         |e| matches!(e, Error::BadElement { .. }),
@@ -223,8 +227,15 @@ fn overflowing_stiffness_is_refused() {
     m.elements[0].k = 1e308;
     m.elements[0].angle_deg = 45.0;
     m.bodies[0].dofs.push(wbv_mdof::Dof::X);
-    m.elements
-        .push(wbv_mdof::Element::new("kx", "lower", "seat", 1e308, 0.0).along(wbv_mdof::Axis::X));
+    m.elements.push(
+        wbv_mdof::Element::spring_damper(
+            "kx",
+            "lower",
+            "seat",
+            wbv_mdof::Coefficients { k: 1e308, c: 0.0 },
+        )
+        .along(wbv_mdof::Axis::X),
+    );
     fails(
         &m,
         |e| matches!(e, Error::OutOfRange { field: "k", .. }),

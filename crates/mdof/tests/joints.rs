@@ -4,7 +4,8 @@
 use nalgebra::{Complex, DMatrix, DVector};
 use proptest::prelude::*;
 use wbv_mdof::{
-    Assembly, Axis, Base, Body, Dof, Element, Endpoint, Error, Joint, JointFrame, Model, SliderAxis,
+    Assembly, Axis, Base, Body, Coefficients, Dof, Element, Endpoint, Error, Joint, JointFrame,
+    Model, SliderAxis,
 };
 
 type C = Complex<f64>;
@@ -39,8 +40,10 @@ fn inclined_slider(alpha_deg: f64, body_incline: f64) -> Model {
     b.incline_deg = body_incline;
     m.bodies.push(b);
     m.bases.push(Base::new("floor"));
-    m.elements
-        .push(Element::new("seat", "floor", "m", 9.5e5, 2.0e2).tilted(alpha_deg));
+    m.elements.push(
+        Element::spring_damper("seat", "floor", "m", Coefficients { k: 9.5e5, c: 2.0e2 })
+            .tilted(alpha_deg),
+    );
     m.joints.push(Joint::slider(
         "line",
         "floor",
@@ -101,8 +104,10 @@ fn pendulum(l: f64) -> Model {
         .push(Body::new("bar", 12.0, &[Dof::X, Dof::Z]).with_pitch(0.7));
     m.bases.push(Base::new("pivot"));
     m.bases.push(Base::new("wall"));
-    m.elements
-        .push(Element::new("spring", "wall", "bar", 3.0e4, 0.0).along(Axis::X));
+    m.elements.push(
+        Element::spring_damper("spring", "wall", "bar", Coefficients { k: 3.0e4, c: 0.0 })
+            .along(Axis::X),
+    );
     m.joints
         .push(Joint::pin("hinge", "pivot", Endpoint::at("bar", 0.0, l)));
     m
@@ -170,15 +175,20 @@ fn weld_reproduces_the_merged_rigid_body() {
             ("a", x, z)
         };
         split.elements.push(
-            Element::new(&format!("s{i}"), "ground", Endpoint::at(body, ox, oz), k, c).along(axis),
+            Element::spring_damper(
+                &format!("s{i}"),
+                "ground",
+                Endpoint::at(body, ox, oz),
+                Coefficients { k, c },
+            )
+            .along(axis),
         );
         merged.elements.push(
-            Element::new(
+            Element::spring_damper(
                 &format!("s{i}"),
                 "ground",
                 Endpoint::at("ab", x - cx_, z - cz_),
-                k,
-                c,
+                Coefficients { k, c },
             )
             .along(axis),
         );
@@ -301,12 +311,11 @@ fn tree_model(spec: &TreeSpec) -> Model {
             let axis = if s == 0 { Axis::X } else { Axis::Z };
             let (x, z) = if s == 2 { (x + 1.0, z) } else { (x, z) };
             m.elements.push(
-                Element::new(
+                Element::spring_damper(
                     &format!("k{i}_{s}"),
                     "ground",
                     Endpoint::at(&format!("b{i}"), x, z),
-                    k,
-                    c,
+                    Coefficients { k, c },
                 )
                 .along(axis),
             );

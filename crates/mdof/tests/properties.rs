@@ -3,7 +3,7 @@
 use approx::assert_relative_eq;
 use nalgebra::DMatrix;
 use proptest::prelude::*;
-use wbv_mdof::{Axis, Base, Body, Dof, Element, Endpoint, Model, Mounting};
+use wbv_mdof::{Axis, Base, Body, Coefficients, Dof, Element, Endpoint, Model, Mounting};
 
 /// A random tree of bodies with x and z DoFs, each hung on an earlier body or on the
 /// seat by a tilted element and a horizontal one, some with pitch and lever arms.
@@ -38,15 +38,24 @@ fn arb_model() -> impl Strategy<Value = Model> {
             } else {
                 Endpoint::Named(name.clone())
             };
-            m.elements
-                .push(Element::new(&format!("v{i}"), own, parent_end.clone(), k, c).tilted(tilt));
             m.elements.push(
-                Element::new(
+                Element::spring_damper(
+                    &format!("v{i}"),
+                    own,
+                    parent_end.clone(),
+                    Coefficients { k, c },
+                )
+                .tilted(tilt),
+            );
+            m.elements.push(
+                Element::spring_damper(
                     &format!("h{i}"),
                     Endpoint::Named(name.clone()),
                     parent_end.clone(),
-                    0.5 * k,
-                    0.5 * c,
+                    Coefficients {
+                        k: 0.5 * k,
+                        c: 0.5 * c,
+                    },
                 )
                 .along(Axis::X),
             );
@@ -55,12 +64,11 @@ fn arb_model() -> impl Strategy<Value = Model> {
                 // rotation (two attachment points close together would leave
                 // a near-mechanism that assembly rightly refuses as floating).
                 let other = if arm >= 0.0 { arm - 0.6 } else { arm + 0.6 };
-                m.elements.push(Element::new(
+                m.elements.push(Element::spring_damper(
                     &format!("r{i}"),
                     Endpoint::at(&name, other, 0.0),
                     parent_end,
-                    k,
-                    c,
+                    Coefficients { k, c },
                 ));
             }
         }
@@ -118,9 +126,9 @@ proptest! {
         let mut host = Model::new("platform");
         host.bodies.push(Body::new("deck", 500.0, &[Dof::Z, Dof::X]).with_pitch(800.0));
         host.bases.push(Base::new("ground"));
-        host.elements.push(Element::new("front", Endpoint::at("deck", 2.0, 0.0), "ground", 1e5, 1e3));
-        host.elements.push(Element::new("rear", Endpoint::at("deck", -2.0, 0.0), "ground", 1e5, 1e3));
-        host.elements.push(Element::new("long", "deck", "ground", 1e5, 1e3).along(Axis::X));
+        host.elements.push(Element::spring_damper("front", Endpoint::at("deck", 2.0, 0.0), "ground", Coefficients { k: 1e5, c: 1e3 }));
+        host.elements.push(Element::spring_damper("rear", Endpoint::at("deck", -2.0, 0.0), "ground", Coefficients { k: 1e5, c: 1e3 }));
+        host.elements.push(Element::spring_damper("long", "deck", "ground", Coefficients { k: 1e5, c: 1e3 }).along(Axis::X));
         let mounted = host.mount(&guest, &Mounting::new("p.", "seat", Endpoint::at("deck", x, 0.0)).inclined(incline)).unwrap();
 
         // By hand: rename, rotate directions and body axes by the incline, and send
@@ -165,14 +173,21 @@ fn inclined_mount_moves_along_the_inclined_line() {
     let mut guest = Model::new("sdof");
     guest.bodies.push(Body::new("mass", 80.0, &[Dof::Z]));
     guest.bases.push(Base::new("seat"));
-    guest
-        .elements
-        .push(Element::new("cushion", "mass", "seat", 1e4, 100.0));
+    guest.elements.push(Element::spring_damper(
+        "cushion",
+        "mass",
+        "seat",
+        Coefficients { k: 1e4, c: 100.0 },
+    ));
     let mut host = Model::new("rig");
     host.bodies.push(Body::new("plate", 10.0, &[Dof::Z]));
     host.bases.push(Base::new("shaker"));
-    host.elements
-        .push(Element::new("mount", "plate", "shaker", 1e5, 0.0));
+    host.elements.push(Element::spring_damper(
+        "mount",
+        "plate",
+        "shaker",
+        Coefficients { k: 1e5, c: 0.0 },
+    ));
     let alpha: f64 = 20.0;
     let m = host
         .mount(

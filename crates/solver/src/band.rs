@@ -246,7 +246,7 @@ fn reciprocal(z: C64) -> C64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wbv_mdof::{Base, Body, Dof, Element, Model};
+    use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model};
 
     /// A branched tree numbered so that the natural order has a wide band.
     fn tree() -> System {
@@ -269,16 +269,22 @@ mod tests {
         ];
         for (i, (body, to)) in links.iter().enumerate() {
             let to = to.map_or("seat".to_string(), |t| format!("b{t}"));
-            m.elements.push(Element::new(
+            m.elements.push(Element::spring_damper(
                 &format!("e{i}"),
                 format!("b{body}").as_str(),
                 to.as_str(),
-                2.0e4 + 3.0e3 * i as f64,
-                100.0 + 10.0 * i as f64,
+                Coefficients {
+                    k: 2.0e4 + 3.0e3 * i as f64,
+                    c: 100.0 + 10.0 * i as f64,
+                },
             ));
         }
-        m.elements
-            .push(Element::new("extra", "b5", "b8", 1.0e4, 50.0));
+        m.elements.push(Element::spring_damper(
+            "extra",
+            "b5",
+            "b8",
+            Coefficients { k: 1.0e4, c: 50.0 },
+        ));
         m.assemble().unwrap()
     }
 
@@ -312,8 +318,12 @@ mod tests {
         let mut m = Model::new("sdof");
         m.bases.push(Base::new("seat"));
         m.bodies.push(Body::new("mass", 1.0, &[Dof::Z]));
-        m.elements
-            .push(Element::new("k", "mass", "seat", w * w, 0.0));
+        m.elements.push(Element::spring_damper(
+            "k",
+            "mass",
+            "seat",
+            Coefficients { k: w * w, c: 0.0 },
+        ));
         m.assemble().unwrap()
     }
 

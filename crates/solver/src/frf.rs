@@ -77,13 +77,15 @@ const PARALLEL_MIN_WORK: usize = 100_000;
 /// on one thread).
 ///
 /// ```
-/// use wbv_mdof::{Base, Body, Dof, Element, Model};
+/// use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model};
 /// use wbv_solver::FrequencyResponse;
 ///
 /// let mut m = Model::new("SDOF");
 /// m.bodies.push(Body::new("mass", 80.0, &[Dof::Z]));
 /// m.bases.push(Base::new("seat"));
-/// m.elements.push(Element::new("cushion", "mass", "seat", 8.0e4, 1.0e3));
+/// m.elements.push(Element::spring_damper(
+///     "cushion", "mass", "seat", Coefficients { k: 8.0e4, c: 1.0e3 },
+/// ));
 /// let frf = FrequencyResponse::new(&m.assemble()?)?;
 /// let t = frf.transmissibility("seat", "mass.z", &[0.0, 1.0, 5.0])?;
 /// assert!((t[0].norm() - 1.0).abs() < 1e-12);

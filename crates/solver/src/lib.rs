@@ -23,7 +23,7 @@
 //!   model parameters.
 //!
 //! ```
-//! use wbv_mdof::{Base, Body, Dof, Element, Model};
+//! use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model};
 //! use wbv_solver::{BaseMotion, FrequencyResponse, find_peak, modes, simulate};
 //!
 //! // Wei et al. (2000) seat-person model (the front-seat passenger thesis, Table 2.1; kb, cb from A.2).
@@ -32,10 +32,18 @@
 //! m.bodies.push(Body::new("m2", 10.7, &[Dof::Z]));
 //! m.bodies.push(Body::new("pelvis", 6.7, &[Dof::Z]));
 //! m.bases.push(Base::new("seat"));
-//! m.elements.push(Element::new("k", "pelvis", "seat", 81924.0, 192.0));
-//! m.elements.push(Element::new("k1", "upper_body", "pelvis", 35776.0, 761.0));
-//! m.elements.push(Element::new("k2", "m2", "pelvis", 38372.0, 458.0));
-//! m.elements.push(Element::new("kb", "upper_body", "seat", 13000.0, 100.0));
+//! m.elements.push(Element::spring_damper(
+//!     "k", "pelvis", "seat", Coefficients { k: 81924.0, c: 192.0 },
+//! ));
+//! m.elements.push(Element::spring_damper(
+//!     "k1", "upper_body", "pelvis", Coefficients { k: 35776.0, c: 761.0 },
+//! ));
+//! m.elements.push(Element::spring_damper(
+//!     "k2", "m2", "pelvis", Coefficients { k: 38372.0, c: 458.0 },
+//! ));
+//! m.elements.push(Element::spring_damper(
+//!     "kb", "upper_body", "seat", Coefficients { k: 13000.0, c: 100.0 },
+//! ));
 //! let sys = m.assemble()?;
 //!
 //! let modes = modes(&sys)?;

@@ -198,15 +198,25 @@ fn pair_with_undamped(shapes: &DMatrix<f64>, damped: &mut [DampedMode]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wbv_mdof::{Base, Body, Dof, Element, Model};
+    use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model};
 
     fn two_dof(c1: f64, c2: f64) -> System {
         let mut m = Model::new("2dof");
         m.bodies.push(Body::new("a", 10.0, &[Dof::Z]));
         m.bodies.push(Body::new("b", 5.0, &[Dof::Z]));
         m.bases.push(Base::new("seat"));
-        m.elements.push(Element::new("k1", "a", "seat", 4.0e4, c1));
-        m.elements.push(Element::new("k2", "b", "a", 1.0e4, c2));
+        m.elements.push(Element::spring_damper(
+            "k1",
+            "a",
+            "seat",
+            Coefficients { k: 4.0e4, c: c1 },
+        ));
+        m.elements.push(Element::spring_damper(
+            "k2",
+            "b",
+            "a",
+            Coefficients { k: 1.0e4, c: c2 },
+        ));
         m.assemble().unwrap()
     }
 
@@ -215,8 +225,12 @@ mod tests {
         let mut m = Model::new("sdof");
         m.bodies.push(Body::new("mass", 80.0, &[Dof::Z]));
         m.bases.push(Base::new("seat"));
-        m.elements
-            .push(Element::new("cushion", "mass", "seat", 8.0e4, 2.0e3));
+        m.elements.push(Element::spring_damper(
+            "cushion",
+            "mass",
+            "seat",
+            Coefficients { k: 8.0e4, c: 2.0e3 },
+        ));
         let modes = modes(&m.assemble().unwrap()).unwrap();
         let wn = (8.0e4_f64 / 80.0).sqrt();
         // Symmetric eigen and state eigen both carry ~1e-15 relative error.
@@ -298,7 +312,12 @@ mod tests {
         let mut m = Model::new("sdof");
         m.bodies.push(Body::new("mass", 1.0, &[Dof::Z]));
         m.bases.push(Base::new("seat"));
-        m.elements.push(Element::new("d", "mass", "seat", 1.0, 5.0));
+        m.elements.push(Element::spring_damper(
+            "d",
+            "mass",
+            "seat",
+            Coefficients { k: 1.0, c: 5.0 },
+        ));
         let modes = modes(&m.assemble().unwrap()).unwrap();
         // λ = (−5 ± √21)/2.
         assert_eq!(modes.damped.len(), 2);

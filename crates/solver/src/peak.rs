@@ -296,14 +296,18 @@ pub fn sweep_percent(
 mod tests {
     use super::*;
     use std::f64::consts::PI;
-    use wbv_mdof::{Base, Body, Dof, Element};
+    use wbv_mdof::{Base, Body, Coefficients, Dof, Element};
 
     fn sdof(k: f64, c: f64) -> Model {
         let mut m = Model::new("sdof");
         m.bodies.push(Body::new("mass", 80.0, &[Dof::Z]));
         m.bases.push(Base::new("seat"));
-        m.elements
-            .push(Element::new("cushion", "mass", "seat", k, c));
+        m.elements.push(Element::spring_damper(
+            "cushion",
+            "mass",
+            "seat",
+            Coefficients { k, c },
+        ));
         m
     }
 

@@ -1,6 +1,6 @@
 //! Models shared by the crate's unit tests.
 
-use wbv_mdof::{Base, Body, Dof, Element, Model, System};
+use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model, System};
 
 /// A chain of `n` bodies on a seat (half-bandwidth 1): body `c{i}` of mass
 /// `2 + i mod 3` kg, joined to the one below by `k = 1e4 (1 + 0.3 i)` N/m and
@@ -16,12 +16,14 @@ pub(crate) fn chain(n: usize) -> System {
         } else {
             format!("c{}", i - 1)
         };
-        m.elements.push(Element::new(
+        m.elements.push(Element::spring_damper(
             &format!("k{i}"),
             format!("c{i}").as_str(),
             to.as_str(),
-            1.0e4 * (1.0 + 0.3 * i as f64),
-            20.0 + 5.0 * (i % 4) as f64,
+            Coefficients {
+                k: 1.0e4 * (1.0 + 0.3 * i as f64),
+                c: 20.0 + 5.0 * (i % 4) as f64,
+            },
         ));
     }
     m.assemble().unwrap()

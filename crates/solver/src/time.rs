@@ -274,13 +274,15 @@ pub fn simulate_with<S: AsRef<str>>(
 /// the same blocks; samples wait, at most a block, until one is full).
 ///
 /// ```
-/// use wbv_mdof::{Base, Body, Dof, Element, Model};
+/// use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model};
 /// use wbv_solver::{BaseMotion, Simulation, simulate};
 ///
 /// let mut m = Model::new("sdof");
 /// m.bases.push(Base::new("seat"));
 /// m.bodies.push(Body::new("mass", 10.0, &[Dof::Z]));
-/// m.elements.push(Element::new("k", "mass", "seat", 4.0e4, 120.0));
+/// m.elements.push(Element::spring_damper(
+///     "k", "mass", "seat", Coefficients { k: 4.0e4, c: 120.0 },
+/// ));
 /// let sys = m.assemble()?;
 /// let a: Vec<f64> = (0..5000).map(|k| (0.02 * k as f64).sin()).collect();
 /// let mut sim = Simulation::new(&sys, "seat", 1e-3, &["mass.z"])?;

@@ -2,7 +2,7 @@
 //! elements, extreme frequencies, energy conservation without damping.
 
 use nalgebra::{DMatrix, DVector};
-use wbv_mdof::{Base, Body, Dof, Element, Model, System};
+use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model, System};
 use wbv_solver::{
     BaseMotion, BaseSeries, Complex, Error, FrequencyResponse, direct_transmissibility, modes,
     simulate,
@@ -15,12 +15,11 @@ fn twin_sdofs(c: f64) -> System {
     m.bases.push(Base::new("seat"));
     for name in ["left", "right"] {
         m.bodies.push(Body::new(name, 40.0, &[Dof::Z]));
-        m.elements.push(Element::new(
+        m.elements.push(Element::spring_damper(
             &format!("{name}_spring"),
             name,
             "seat",
-            4.0e4,
-            c,
+            Coefficients { k: 4.0e4, c },
         ));
     }
     m.assemble().unwrap()
@@ -86,10 +85,18 @@ fn very_stiff_element_keeps_the_response() {
     m.bases.push(Base::new("seat"));
     m.bodies.push(Body::new("lower", 40.0, &[Dof::Z]));
     m.bodies.push(Body::new("upper", 40.0, &[Dof::Z]));
-    m.elements
-        .push(Element::new("spring", "lower", "seat", 8.0e4, 800.0));
-    m.elements
-        .push(Element::new("link", "upper", "lower", 1.0e12, 0.0));
+    m.elements.push(Element::spring_damper(
+        "spring",
+        "lower",
+        "seat",
+        Coefficients { k: 8.0e4, c: 800.0 },
+    ));
+    m.elements.push(Element::spring_damper(
+        "link",
+        "upper",
+        "lower",
+        Coefficients { k: 1.0e12, c: 0.0 },
+    ));
     let sys = m.assemble().unwrap();
     let frf = FrequencyResponse::new(&sys).unwrap();
     let freqs = [0.5, 2.0, 5.0, 10.0, 20.0];
@@ -129,8 +136,12 @@ fn sdof(c: f64) -> System {
     let mut m = Model::new("sdof");
     m.bases.push(Base::new("seat"));
     m.bodies.push(Body::new("mass", 40.0, &[Dof::Z]));
-    m.elements
-        .push(Element::new("spring", "mass", "seat", 4.0e4, c));
+    m.elements.push(Element::spring_damper(
+        "spring",
+        "mass",
+        "seat",
+        Coefficients { k: 4.0e4, c },
+    ));
     m.assemble().unwrap()
 }
 
@@ -193,12 +204,18 @@ fn edge_cases_hold_on_long_grids() {
     model.bases.push(Base::new("seat"));
     model.bodies.push(Body::new("lower", 40.0, &[Dof::Z]));
     model.bodies.push(Body::new("upper", 40.0, &[Dof::Z]));
-    model
-        .elements
-        .push(Element::new("spring", "lower", "seat", 8.0e4, 800.0));
-    model
-        .elements
-        .push(Element::new("link", "upper", "lower", 1.0e12, 0.0));
+    model.elements.push(Element::spring_damper(
+        "spring",
+        "lower",
+        "seat",
+        Coefficients { k: 8.0e4, c: 800.0 },
+    ));
+    model.elements.push(Element::spring_damper(
+        "link",
+        "upper",
+        "lower",
+        Coefficients { k: 1.0e12, c: 0.0 },
+    ));
     let sys = model.assemble().unwrap();
     let freqs = log_grid(0.5, 500.0, 2000);
     let t = FrequencyResponse::new(&sys)
@@ -237,7 +254,12 @@ fn an_extremely_overdamped_mass_is_not_summed_over_modes() {
     let mut model = Model::new("overdamped");
     model.bases.push(Base::new("seat"));
     model.bodies.push(Body::new("b0", m, &[Dof::Z]));
-    model.elements.push(Element::new("v0", "b0", "seat", k, c));
+    model.elements.push(Element::spring_damper(
+        "v0",
+        "b0",
+        "seat",
+        Coefficients { k, c },
+    ));
     let sys = model.assemble().unwrap();
     let freqs: Vec<f64> = (1..=40).map(|i| 0.05 * 1.25f64.powi(i)).collect();
     for frf in [
@@ -266,12 +288,24 @@ fn undamped_free_vibration_conserves_energy() {
     m.bodies.push(Body::new("pelvis", 12.0, &[Dof::Z]));
     m.bodies.push(Body::new("torso", 30.0, &[Dof::Z]));
     m.bodies.push(Body::new("head", 5.0, &[Dof::Z]));
-    m.elements
-        .push(Element::new("k1", "pelvis", "seat", 9.0e4, 0.0));
-    m.elements
-        .push(Element::new("k2", "torso", "pelvis", 1.6e5, 0.0));
-    m.elements
-        .push(Element::new("k3", "head", "torso", 3.1e5, 0.0));
+    m.elements.push(Element::spring_damper(
+        "k1",
+        "pelvis",
+        "seat",
+        Coefficients { k: 9.0e4, c: 0.0 },
+    ));
+    m.elements.push(Element::spring_damper(
+        "k2",
+        "torso",
+        "pelvis",
+        Coefficients { k: 1.6e5, c: 0.0 },
+    ));
+    m.elements.push(Element::spring_damper(
+        "k3",
+        "head",
+        "torso",
+        Coefficients { k: 3.1e5, c: 0.0 },
+    ));
     let sys = m.assemble().unwrap();
     let dt = 1e-3;
     let n = 5000;

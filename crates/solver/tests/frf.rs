@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use proptest::prelude::*;
-use wbv_mdof::{Base, Body, Dof, Element, Model, System};
+use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model, System};
 use wbv_solver::{
     Complex, Error, FrequencyResponse, direct_apparent_mass, direct_impedance,
     direct_relative_transmissibility, direct_transmissibility,
@@ -204,21 +204,19 @@ fn repeated_modes_and_unsymmetric_damping_match_direct_solve() {
     twins.bases.push(Base::new("seat"));
     for name in ["left", "right"] {
         twins.bodies.push(Body::new(name, 20.0, &[Dof::Z]));
-        twins.elements.push(Element::new(
+        twins.elements.push(Element::spring_damper(
             &format!("{name}.k"),
             name,
             "seat",
-            2.0e4,
-            150.0,
+            Coefficients { k: 2.0e4, c: 150.0 },
         ));
         let head = format!("{name}.head");
         twins.bodies.push(Body::new(&head, 5.0, &[Dof::Z]));
-        twins.elements.push(Element::new(
+        twins.elements.push(Element::spring_damper(
             &format!("{name}.neck"),
             head.as_str(),
             name,
-            8.0e3,
-            40.0,
+            Coefficients { k: 8.0e3, c: 40.0 },
         ));
     }
     let sys = twins.assemble().unwrap();
@@ -298,10 +296,18 @@ fn held_base_apparent_mass_at_zero_is_an_error() {
     m.bodies.push(Body::new("mass", 10.0, &[Dof::Z]));
     m.bases.push(Base::new("floor"));
     m.bases.push(Base::new("ceiling"));
-    m.elements
-        .push(Element::new("lower", "mass", "floor", 1.0e4, 20.0));
-    m.elements
-        .push(Element::new("upper", "mass", "ceiling", 3.0e4, 10.0));
+    m.elements.push(Element::spring_damper(
+        "lower",
+        "mass",
+        "floor",
+        Coefficients { k: 1.0e4, c: 20.0 },
+    ));
+    m.elements.push(Element::spring_damper(
+        "upper",
+        "mass",
+        "ceiling",
+        Coefficients { k: 3.0e4, c: 10.0 },
+    ));
     let sys = m.assemble().unwrap();
     let frf = FrequencyResponse::new(&sys).unwrap();
     let err = frf.apparent_mass("floor", &[0.0]).unwrap_err();
@@ -381,12 +387,11 @@ fn random_tree(masses: &[f64], ks: &[f64], cs: &[f64], parents: &[usize]) -> Mod
                 format!("b{p}")
             }
         };
-        m.elements.push(Element::new(
+        m.elements.push(Element::spring_damper(
             &format!("e{i}"),
             format!("b{i}").as_str(),
             parent.as_str(),
-            ks[i],
-            cs[i],
+            Coefficients { k: ks[i], c: cs[i] },
         ));
     }
     m
@@ -477,12 +482,11 @@ proptest! {
         for (k, (a, b)) in links.iter().enumerate() {
             let (a, b) = (a % n, b % n);
             if a != b {
-                model.elements.push(Element::new(
+                model.elements.push(Element::spring_damper(
                     &format!("x{k}"),
                     format!("b{a}").as_str(),
                     format!("b{b}").as_str(),
-                    ks[k] * 0.5,
-                    cs[k] * 0.5,
+                    Coefficients { k: ks[k] * 0.5, c: cs[k] * 0.5 },
                 ));
             }
         }

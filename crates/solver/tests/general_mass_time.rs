@@ -8,7 +8,9 @@ mod common;
 
 use common::*;
 use nalgebra::{DMatrix, DVector};
-use wbv_mdof::{Axis, Base, Body, Dof, Element, Joint, JointFrame, Model, SliderAxis, System};
+use wbv_mdof::{
+    Axis, Base, Body, Coefficients, Dof, Element, Joint, JointFrame, Model, SliderAxis, System,
+};
 use wbv_solver::{BaseMotion, BaseSeries, Integrator, simulate_with};
 
 /// `sys` with neighbouring DoFs coupled through the mass matrix and an
@@ -40,12 +42,20 @@ fn sliders_on_a_deck() -> System {
     m.bodies.push(Body::new("p1", 70.0, &[Dof::X, Dof::Z]));
     m.bodies.push(Body::new("p2", 60.0, &[Dof::X, Dof::Z]));
     m.bases.push(Base::new("floor"));
-    m.elements
-        .push(Element::new("spring", "deck", "floor", 2.0e5, 3.0e3));
-    m.elements
-        .push(Element::new("seat1", "deck", "p1", 6.0e4, 4.0e2).tilted(30.0));
-    m.elements
-        .push(Element::new("seat2", "floor", "p2", 5.0e4, 5.0e2).tilted(45.0));
+    m.elements.push(Element::spring_damper(
+        "spring",
+        "deck",
+        "floor",
+        Coefficients { k: 2.0e5, c: 3.0e3 },
+    ));
+    m.elements.push(
+        Element::spring_damper("seat1", "deck", "p1", Coefficients { k: 6.0e4, c: 4.0e2 })
+            .tilted(30.0),
+    );
+    m.elements.push(
+        Element::spring_damper("seat2", "floor", "p2", Coefficients { k: 5.0e4, c: 5.0e2 })
+            .tilted(45.0),
+    );
     let line = |a: f64| SliderAxis {
         axis: Axis::Z,
         angle_deg: a,

@@ -244,11 +244,17 @@ fn acceleration_input_on_a_held_damped_base_is_rejected() {
         .push(wbv_mdof::Body::new("mass", 10.0, &[wbv_mdof::Dof::Z]));
     m.bases.push(wbv_mdof::Base::new("floor"));
     m.bases.push(wbv_mdof::Base::new("ceiling"));
-    m.elements.push(wbv_mdof::Element::new(
-        "lower", "mass", "floor", 1.0e4, 20.0,
+    m.elements.push(wbv_mdof::Element::spring_damper(
+        "lower",
+        "mass",
+        "floor",
+        wbv_mdof::Coefficients { k: 1.0e4, c: 20.0 },
     ));
-    m.elements.push(wbv_mdof::Element::new(
-        "upper", "mass", "ceiling", 3.0e4, 10.0,
+    m.elements.push(wbv_mdof::Element::spring_damper(
+        "upper",
+        "mass",
+        "ceiling",
+        wbv_mdof::Coefficients { k: 3.0e4, c: 10.0 },
     ));
     let sys = m.assemble().unwrap();
     let motion = BaseMotion::Acceleration {

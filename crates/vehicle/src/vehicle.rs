@@ -317,19 +317,23 @@ impl Vehicle {
         ] {
             m.bodies.push(Body::new(axle, a.mass, &[Dof::Z]));
             m.bases.push(Base::new(road));
-            m.elements.push(Element::new(
+            m.elements.push(Element::spring_damper(
                 &format!("{tag}_suspension"),
                 axle,
                 Endpoint::at(BODY, a.x, 0.0),
-                a.suspension.k,
-                a.suspension.c,
+                Coefficients {
+                    k: a.suspension.k,
+                    c: a.suspension.c,
+                },
             ));
-            m.elements.push(Element::new(
+            m.elements.push(Element::spring_damper(
                 &format!("{tag}_tyre"),
                 road,
                 axle,
-                a.tyre.k,
-                a.tyre.c,
+                Coefficients {
+                    k: a.tyre.k,
+                    c: a.tyre.c,
+                },
             ));
         }
         Ok(m)
@@ -416,15 +420,24 @@ impl QuarterCar {
         m.bodies
             .push(Body::new(AXLE, self.unsprung_mass, &[Dof::Z]));
         m.bases.push(Base::new(ROAD));
-        m.elements.push(Element::new(
+        m.elements.push(Element::spring_damper(
             "suspension",
             BODY,
             AXLE,
-            self.suspension.k,
-            self.suspension.c,
+            Coefficients {
+                k: self.suspension.k,
+                c: self.suspension.c,
+            },
         ));
-        m.elements
-            .push(Element::new("tyre", AXLE, ROAD, self.tyre.k, self.tyre.c));
+        m.elements.push(Element::spring_damper(
+            "tyre",
+            AXLE,
+            ROAD,
+            Coefficients {
+                k: self.tyre.k,
+                c: self.tyre.c,
+            },
+        ));
         Ok(m)
     }
 }

@@ -314,9 +314,12 @@ fn human_model_occupant_mounts_on_the_seat_point() {
         .bodies
         .push(wbv_mdof::Body::new("m", 1e-3, &[wbv_mdof::Dof::Z]));
     light.bases.push(wbv_mdof::Base::new("seat"));
-    light
-        .elements
-        .push(wbv_mdof::Element::new("k", "m", "seat", 100.0, 1.0));
+    light.elements.push(wbv_mdof::Element::spring_damper(
+        "k",
+        "m",
+        "seat",
+        wbv_mdof::Coefficients { k: 100.0, c: 1.0 },
+    ));
     let mut empty = bus();
     for s in &mut empty.seats {
         s.occupant = None;
@@ -341,8 +344,12 @@ fn human_model_occupant_mounts_on_the_seat_point() {
     bad.bodies
         .push(wbv_mdof::Body::new("m", 1.0, &[wbv_mdof::Dof::Z]));
     bad.bases.push(wbv_mdof::Base::new("floor"));
-    bad.elements
-        .push(wbv_mdof::Element::new("k", "m", "floor", 1.0, 0.0));
+    bad.elements.push(wbv_mdof::Element::spring_damper(
+        "k",
+        "m",
+        "floor",
+        wbv_mdof::Coefficients { k: 1.0, c: 0.0 },
+    ));
     let e = bus()
         .with_occupant_on_every_seat(&Occupant::Model(bad))
         .model()

@@ -49,7 +49,9 @@ pub use wbv_vehicle as vehicle;
 pub mod prelude {
     pub use wbv_anthropometry::{Backrest, Subject, TemplateOptions, template};
     pub use wbv_iso2631::{Exposure, Weighting, evaluate, sed_2004};
-    pub use wbv_mdof::{Axis, Base, Body, Dof, Element, Endpoint, Model, Mounting, System};
+    pub use wbv_mdof::{
+        Axis, Base, Body, Coefficients, Dof, Element, Endpoint, Model, Mounting, System,
+    };
     pub use wbv_solver::{
         BaseMotion, FrequencyResponse, Modes, Peak, PeakBand, find_peak, modes, simulate,
         sweep_percent,

@@ -533,7 +533,7 @@ mod tests {
     use super::*;
     use crate::test_models::chain;
     use nalgebra::{DMatrix, DVector};
-    use wbv_mdof::{Base, Body, Dof, Element, Model, System};
+    use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model, System};
 
     /// `(K − ω² M + iω C)⁻¹ (Kb + iω Cb)` for the first base by nalgebra's
     /// dense LU (the band plays no part).
@@ -565,8 +565,12 @@ mod tests {
             m.bodies.push(Body::new(name, *mass, &[Dof::Z]));
         }
         for (i, (a, b, k, c)) in links.iter().enumerate() {
-            m.elements
-                .push(Element::new(&format!("e{i}"), *a, *b, *k, *c));
+            m.elements.push(Element::spring_damper(
+                &format!("e{i}"),
+                *a,
+                *b,
+                Coefficients { k: *k, c: *c },
+            ));
         }
         m.assemble().unwrap()
     }

@@ -1,7 +1,7 @@
 //! Unit tests of the exact and lifted recursions and the recorder.
 
 use super::*;
-use wbv_mdof::{Base, Body, Dof, Element, Model};
+use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model};
 
 /// A chain of `n` bodies between two moving bases (state size `2n`).
 fn two_base_chain(n: usize) -> System {
@@ -16,20 +16,21 @@ fn two_base_chain(n: usize) -> System {
         } else {
             format!("b{}", i - 1)
         };
-        m.elements.push(Element::new(
+        m.elements.push(Element::spring_damper(
             &format!("e{i}"),
             format!("b{i}").as_str(),
             to.as_str(),
-            2.0e4 * (1.0 + 0.2 * i as f64),
-            150.0,
+            Coefficients {
+                k: 2.0e4 * (1.0 + 0.2 * i as f64),
+                c: 150.0,
+            },
         ));
     }
-    m.elements.push(Element::new(
+    m.elements.push(Element::spring_damper(
         "tail",
         format!("b{}", n - 1).as_str(),
         "rear",
-        1.5e4,
-        90.0,
+        Coefficients { k: 1.5e4, c: 90.0 },
     ));
     m.assemble().unwrap()
 }

@@ -1,16 +1,19 @@
 //! Models shared by the integration tests, built in code from their sources.
 #![allow(dead_code)]
 
-use wbv_mdof::{Base, Body, Dof, Element, Endpoint, Model, System};
+use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Endpoint, Model, System};
 
 /// A mass on a spring-damper over a moving seat.
 pub fn sdof(m: f64, k: f64, c: f64) -> Model {
     let mut model = Model::new("SDOF");
     model.bodies.push(Body::new("mass", m, &[Dof::Z]));
     model.bases.push(Base::new("seat"));
-    model
-        .elements
-        .push(Element::new("cushion", "mass", "seat", k, c));
+    model.elements.push(Element::spring_damper(
+        "cushion",
+        "mass",
+        "seat",
+        Coefficients { k, c },
+    ));
     model
 }
 
@@ -22,14 +25,42 @@ pub fn wei_2000() -> Model {
     m.bodies.push(Body::new("m2", 10.7, &[Dof::Z]));
     m.bodies.push(Body::new("pelvis", 6.7, &[Dof::Z]));
     m.bases.push(Base::new("seat"));
-    m.elements
-        .push(Element::new("k", "pelvis", "seat", 81924.0, 192.0));
-    m.elements
-        .push(Element::new("k1", "upper_body", "pelvis", 35776.0, 761.0));
-    m.elements
-        .push(Element::new("k2", "m2", "pelvis", 38372.0, 458.0));
-    m.elements
-        .push(Element::new("kb", "upper_body", "seat", 13000.0, 100.0));
+    m.elements.push(Element::spring_damper(
+        "k",
+        "pelvis",
+        "seat",
+        Coefficients {
+            k: 81924.0,
+            c: 192.0,
+        },
+    ));
+    m.elements.push(Element::spring_damper(
+        "k1",
+        "upper_body",
+        "pelvis",
+        Coefficients {
+            k: 35776.0,
+            c: 761.0,
+        },
+    ));
+    m.elements.push(Element::spring_damper(
+        "k2",
+        "m2",
+        "pelvis",
+        Coefficients {
+            k: 38372.0,
+            c: 458.0,
+        },
+    ));
+    m.elements.push(Element::spring_damper(
+        "kb",
+        "upper_body",
+        "seat",
+        Coefficients {
+            k: 13000.0,
+            c: 100.0,
+        },
+    ));
     m
 }
 
@@ -48,12 +79,11 @@ pub fn chain(n: usize) -> Model {
         };
         let k = 4.0e4 * (1.0 + 0.3 * (i % 3) as f64);
         let c = 150.0 + 40.0 * (i % 4) as f64;
-        m.elements.push(Element::new(
+        m.elements.push(Element::spring_damper(
             &format!("k{i}"),
             name.as_str(),
             below.as_str(),
-            k,
-            c,
+            Coefficients { k, c },
         ));
     }
     m
@@ -70,40 +100,35 @@ pub fn half_car() -> Model {
     m.bodies.push(Body::new("passenger", 80.0, &[Dof::Z]));
     m.bases.push(Base::new("front_road"));
     m.bases.push(Base::new("rear_road"));
-    m.elements.push(Element::new(
+    m.elements.push(Element::spring_damper(
         "front_tyre",
         "front_axle",
         "front_road",
-        2.0e5,
-        50.0,
+        Coefficients { k: 2.0e5, c: 50.0 },
     ));
-    m.elements.push(Element::new(
+    m.elements.push(Element::spring_damper(
         "rear_tyre",
         "rear_axle",
         "rear_road",
-        2.0e5,
-        50.0,
+        Coefficients { k: 2.0e5, c: 50.0 },
     ));
-    m.elements.push(Element::new(
+    m.elements.push(Element::spring_damper(
         "front_susp",
         "front_axle",
         Endpoint::at("car", 1.2, 0.0),
-        3.0e4,
-        1.5e3,
+        Coefficients { k: 3.0e4, c: 1.5e3 },
     ));
-    m.elements.push(Element::new(
+    m.elements.push(Element::spring_damper(
         "rear_susp",
         "rear_axle",
         Endpoint::at("car", -1.5, 0.0),
-        3.2e4,
-        1.6e3,
+        Coefficients { k: 3.2e4, c: 1.6e3 },
     ));
-    m.elements.push(Element::new(
+    m.elements.push(Element::spring_damper(
         "seat",
         "passenger",
         Endpoint::at("car", -0.1, 0.0),
-        8.5e3,
-        650.0,
+        Coefficients { k: 8.5e3, c: 650.0 },
     ));
     m
 }
