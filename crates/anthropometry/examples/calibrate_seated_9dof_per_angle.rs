@@ -13,7 +13,11 @@ use wbv_anthropometry::{
     Seated9Params, Subject, fit_backrest,
 };
 
-const COMMAND: &str = "cargo run --release -p wbv-anthropometry --example calibrate_seated_9dof_per_angle -- --chain --write";
+/// The run that produced the stored fixture: each angle from its previously
+/// stored set (with `--chain` the 30° fit, started from the 15° one, ends in a
+/// local minimum 8.8 % above the study's peak).
+const COMMAND: &str =
+    "cargo run --release -p wbv-anthropometry --example calibrate_seated_9dof_per_angle -- --write";
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let write = std::env::args().any(|a| a == "--write");

@@ -217,7 +217,7 @@ pub fn calibrate_seated_9dof(
             })
             .collect())
     };
-    // Peak frequencies come from a golden-section search to 1e-9 Hz: a
+    // Peak frequencies are refined by golden section to 1e-10 relative: a
     // relative difference step of 1e-4 keeps that noise far below the signal.
     let (lo, hi) = CALIBRATION_BOUNDS;
     let report = bounded_fit(&initial.calibrated_fields(), &lo, &hi, residuals)?;

@@ -111,24 +111,24 @@ impl BackrestSet {
 pub const PER_ANGLE_BACKRESTS: [BackrestSet; 3] = [
     BackrestSet {
         angle_deg: 0.0,
-        vertical_stiffness: 2528.5900557933646,
+        vertical_stiffness: 2565.199251921622,
         horizontal_stiffness: 43904.80542864369,
-        vertical_damping_ratio: 0.4903837822848968,
+        vertical_damping_ratio: 0.48872593952116206,
         horizontal_damping_ratio: 0.5401317463661799,
     },
     BackrestSet {
         angle_deg: 15.0,
-        vertical_stiffness: 1678.681033709899,
-        horizontal_stiffness: 81511.37631232395,
-        vertical_damping_ratio: 1.112389122557495,
+        vertical_stiffness: 1342.336563382431,
+        horizontal_stiffness: 62960.791440469264,
+        vertical_damping_ratio: 1.216808667281024,
         horizontal_damping_ratio: 0.02,
     },
     BackrestSet {
         angle_deg: 30.0,
-        vertical_stiffness: 8698.974992835925,
-        horizontal_stiffness: 13947.452566380201,
+        vertical_stiffness: 10188.828974998258,
+        horizontal_stiffness: 13307.06777706907,
         vertical_damping_ratio: 1.25,
-        horizontal_damping_ratio: 0.14379915244262426,
+        horizontal_damping_ratio: 0.14315856747216527,
     },
 ];
 

@@ -8,8 +8,8 @@
 //! mass is the driving force along the input divided by the input
 //! acceleration, with `F = Kbb U + iωCbb U − (Kbᵀ + iωCbᵀ) X`. The solve and the
 //! force are wbv-solver's; this type adds assembly from a [`Model`],
-//! single-frequency calls, the peak search the calibration was made with, and
-//! this crate's [`Error`].
+//! single-frequency calls, the peak by [`wbv_solver::find_peak`], and this
+//! crate's [`Error`].
 
 use wbv_mdof::{Model, System};
 use wbv_solver::{Complex, FrequencyResponse};
@@ -17,10 +17,6 @@ use wbv_solver::{Complex, FrequencyResponse};
 pub use wbv_solver::Peak;
 
 use crate::error::{Error, Result};
-
-/// Grid step of the coarse peak search (Hz); the refinement then brackets the
-/// maximum to 1e-9 Hz.
-const PEAK_GRID_STEP_HZ: f64 = 0.02;
 
 /// A model assembled once and planned for direct solves
 /// ([`FrequencyResponse::direct`]), evaluated at one frequency per call.
@@ -115,77 +111,20 @@ impl DirectResponse {
         Ok(m[0])
     }
 
-    /// The maximum of `|T|` from `input` to `output` in `[from_hz, to_hz]`:
-    /// a grid search at 0.02 Hz, then golden-section refinement to 1e-9 Hz
-    /// around the best grid point.
-    ///
-    /// This is not [`wbv_solver::find_peak`] (logarithmic grid plus the damped
-    /// natural frequencies): where a response has two maxima of nearly equal
-    /// height the two searches may settle on different ones, and the
-    /// calibration of [`crate::seated_9dof`] (its fixture and tests) was made
-    /// with this search.
+    /// The maximum of `|T|` from `input` to `output` in `[from_hz, to_hz]`, by
+    /// [`wbv_solver::find_peak`] (the project's one peak search: a logarithmic
+    /// grid plus the damped natural frequencies, refined by golden section).
+    /// Where two maxima are within 1 % of each other, [`wbv_solver::peaks`] on
+    /// [`DirectResponse::frequency_response`] reports both.
     ///
     /// # Errors
-    /// As [`DirectResponse::transmissibility`]; [`Error::InvalidParameter`] for
-    /// an empty or non-positive band.
+    /// As [`DirectResponse::transmissibility`]; [`Error::Solver`] unless
+    /// `0 ≤ from_hz < to_hz` (finite).
     pub fn peak(&self, input: &str, output: &str, from_hz: f64, to_hz: f64) -> Result<Peak> {
-        if !(from_hz > 0.0 && to_hz > from_hz && to_hz.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "peak band".to_owned(),
-                value: to_hz - from_hz,
-                expected: "0 < from_hz < to_hz",
-            });
-        }
         self.check_input(input)?;
         self.check_output(output)?;
-        let steps = ((to_hz - from_hz) / PEAK_GRID_STEP_HZ).ceil() as usize;
-        let h = (to_hz - from_hz) / steps as f64;
-        let grid: Vec<f64> = (0..=steps).map(|k| from_hz + h * k as f64).collect();
-        let (mut best_k, mut best) = (0usize, f64::NEG_INFINITY);
-        let on_grid = self
-            .frf
-            .transmissibility(input, output, &grid)
-            .map_err(|e| self.solver_error(e))?;
-        for (k, t) in on_grid.iter().enumerate() {
-            let v = t.norm();
-            if v > best {
-                best = v;
-                best_k = k;
-            }
-        }
-        let mag = |f: f64| -> Result<f64> { Ok(self.transmissibility(input, output, f)?.norm()) };
-        let mut lo = from_hz + h * best_k.saturating_sub(1) as f64;
-        let mut hi = (from_hz + h * (best_k + 1) as f64).min(to_hz);
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-        let (mut f1, mut f2) = (mag(x1)?, mag(x2)?);
-        while hi - lo > 1e-9 {
-            if f1 < f2 {
-                lo = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = lo + g * (hi - lo);
-                f2 = mag(x2)?;
-            } else {
-                hi = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = hi - g * (hi - lo);
-                f1 = mag(x1)?;
-            }
-        }
-        let (fx, vx) = if f1 > f2 { (x1, f1) } else { (x2, f2) };
-        Ok(if vx >= best {
-            Peak {
-                frequency_hz: fx,
-                magnitude: vx,
-            }
-        } else {
-            Peak {
-                frequency_hz: grid[best_k],
-                magnitude: best,
-            }
-        })
+        wbv_solver::find_peak(&self.frf, input, output, from_hz, to_hz)
+            .map_err(|e| self.solver_error(e))
     }
 }
 

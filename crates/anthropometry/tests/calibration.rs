@@ -1,7 +1,10 @@
 //! The calibrated seated 9-DoF model against Bhardawaj et al.'s published STHT peaks,
 //! computed afresh from the parameters stored in the calibration fixture.
 
-use wbv_anthropometry::{BHARDAWAJ_TARGETS, Backrest, Seated9Params, Subject, seated_9dof_peaks};
+use wbv_anthropometry::{
+    BHARDAWAJ_TARGETS, Backrest, DirectResponse, STHT_BAND_HZ, Seated9Params, Subject, seated_9dof,
+    seated_9dof_peaks,
+};
 
 /// Targets the shared-parameter fit meets (±5 %, ±0.5 Hz).
 const MET: [Backrest; 2] = [Backrest::None, Backrest::Angle(30.0)];
@@ -77,5 +80,68 @@ fn fixture_records_the_peaks_it_claims() {
             s["within_tolerance"].as_bool().unwrap(),
             f.within_tolerance()
         );
+    }
+}
+
+/// Local maxima of |T| seat → head.z on a uniform 1e-4 Hz grid over the band
+/// (a second search, independent of the solver's), highest first: frequency
+/// and magnitude.
+fn dense_grid_maxima(r: &DirectResponse) -> Vec<(f64, f64)> {
+    let (lo, hi) = STHT_BAND_HZ;
+    let n = ((hi - lo) / 1e-4).round() as usize;
+    let freqs: Vec<f64> = (0..=n)
+        .map(|k| lo + (hi - lo) * k as f64 / n as f64)
+        .collect();
+    let t: Vec<f64> = r
+        .frequency_response()
+        .transmissibility("seat", "head.z", &freqs)
+        .unwrap()
+        .iter()
+        .map(|z| z.norm())
+        .collect();
+    let mut maxima: Vec<(f64, f64)> = (0..=n)
+        .filter(|&k| (k == 0 || t[k] > t[k - 1]) && (k == n || t[k] >= t[k + 1]))
+        .map(|k| (freqs[k], t[k]))
+        .collect();
+    maxima.sort_by(|a, b| b.1.total_cmp(&a.1));
+    maxima
+}
+
+#[test]
+fn calibration_peaks_are_the_dense_grid_maxima() {
+    // Oracle: a 1e-4 Hz grid (each of its maxima is below the true one by
+    // ~1e-9 here). At 30° |T| has two maxima 1.8e-7 apart in height (near 4.62
+    // and 5.71 Hz): the peak must be the higher one and `peaks` must report
+    // the other as its twin; elsewhere no second maximum comes within 1 %.
+    let params = fixture_params();
+    for t in BHARDAWAJ_TARGETS {
+        let model = seated_9dof(&Subject::default(), t.backrest, &params).unwrap();
+        let r = DirectResponse::new(&model).unwrap();
+        let grid = dense_grid_maxima(&r);
+        let near = |p: &wbv_anthropometry::Peak, (f, v): (f64, f64)| {
+            (p.frequency_hz - f).abs() < 1e-4 && p.magnitude >= v && p.magnitude - v < 1e-8
+        };
+        let p = r
+            .peak("seat", "head.z", STHT_BAND_HZ.0, STHT_BAND_HZ.1)
+            .unwrap();
+        assert!(
+            near(&p, grid[0]),
+            "{:?}: {p:?} against {grid:?}",
+            t.backrest
+        );
+        let (lo, hi) = STHT_BAND_HZ;
+        let both = wbv_solver::peaks(r.frequency_response(), "seat", "head.z", lo, hi).unwrap();
+        assert_eq!(both.peak, p);
+        let second_within_1_percent = grid.len() > 1 && grid[1].1 >= 0.99 * grid[0].1;
+        assert_eq!(
+            both.twin.is_some(),
+            second_within_1_percent,
+            "{:?}",
+            t.backrest
+        );
+        assert_eq!(second_within_1_percent, t.backrest == Backrest::Angle(30.0));
+        if let Some(twin) = both.twin {
+            assert!(near(&twin, grid[1]), "{twin:?} against {grid:?}");
+        }
     }
 }
