@@ -6,7 +6,8 @@
 //! solver's modal path is tested against). Transmissibility is `X_out / U`
 //! (displacement and acceleration ratios agree for harmonic motion); apparent
 //! mass is the driving force along the input divided by the input
-//! acceleration, with `F = Kbb U + iωCbb U − (Kbᵀ + iωCbᵀ) X`. The solve and the
+//! acceleration, with `F = (Kbb + iωCbb − ω²Mbb) U − (Kb + iωCb − ω²Mb)ᵀ X`
+//! (`Mb`, `Mbb` the inertia of bodies tied to a base by joints). The solve and the
 //! force are wbv-solver's; this type adds assembly from a [`Model`],
 //! single-frequency calls, the peak search the calibration was made with, and
 //! this crate's [`Error`].

@@ -151,6 +151,17 @@ fn fore_aft_the_body_moves_with_the_seat_and_the_backrest_carries_m1() {
     let none = wei_2000(WeiSet::Table21, Backrest::None).unwrap();
     let f2 = derived(&none, "seat.x", "waist_fore_aft.force.x", 5.1, true);
     close(f2, C64::new(M1, 0.0), "no backrest: waist x / a_x");
+    // Together backrest and cushion carry the whole body: the seat's fore-aft
+    // apparent mass is m + m1 + m2 at every frequency, with or without the
+    // backrest.
+    for (name, m) in [("backrest", &model), ("no backrest", &none)] {
+        let frf = FrequencyResponse::new(&m.assemble().unwrap()).unwrap();
+        let am = frf.apparent_mass("seat.x", &FREQS_HZ).unwrap();
+        for (f, am) in FREQS_HZ.iter().zip(am) {
+            let want = C64::new(M + M1 + M2, 0.0);
+            close(am, want, &format!("{name}: seat.x apparent mass at {f} Hz"));
+        }
+    }
 }
 
 #[test]

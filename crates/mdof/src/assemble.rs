@@ -151,7 +151,7 @@ impl Model {
     }
 
     /// Validates the model and assembles `M`, `C`, `K`, `Kb`, `Cb`, `Mb`, `Kbb`,
-    /// `Cbb`, with the joints eliminated (see [`Model::assembly`]).
+    /// `Cbb`, `Mbb`, with the joints eliminated (see [`Model::assembly`]).
     ///
     /// Each element with unit direction `e` contributes through participation
     /// vectors `g` over the DoFs and `h` over the base motions (its elongation is
@@ -247,6 +247,7 @@ impl Model {
                 input_mass: DMatrix::zeros(n, nu),
                 base_stiffness: f.base_stiffness.clone(),
                 base_damping: f.base_damping.clone(),
+                base_mass: DMatrix::zeros(nu, nu),
                 dof_labels: f.dof_labels.clone(),
                 base_labels: f.base_labels.clone(),
             })?;
@@ -279,6 +280,13 @@ impl Model {
             input_mass: -(reduction.t.transpose() * &f.mass * &reduction.p),
             base_stiffness: reduction.base(&f.stiffness, &f.input_stiffness, &f.base_stiffness),
             base_damping: reduction.base(&f.damping, &f.input_damping, &f.base_damping),
+            // PᵀMP: the inertia that moves rigidly with the bases (the bases
+            // carry no mass of their own, so no input or base terms).
+            base_mass: reduction.base(
+                &f.mass,
+                &DMatrix::zeros(n, used_cols.len()),
+                &DMatrix::zeros(used_cols.len(), used_cols.len()),
+            ),
             dof_labels: labels,
             base_labels: f.base_labels.clone(),
         })?;

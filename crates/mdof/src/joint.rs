@@ -21,8 +21,9 @@
 //! The constraints are eliminated once, by master/slave reduction: one DoF per
 //! row becomes a slave, `q = T q_m + P u`, and the solver sees
 //! `M_r = TᵀMT`, `C_r = TᵀCT`, `K_r = TᵀKT`, `Kb_r = Tᵀ(Kb − KP)`,
-//! `Cb_r = Tᵀ(Cb − CP)` and the inertial input `Mb_r = −TᵀMP` of a body tied
-//! to a base. The reduced coordinates keep the labels of the master DoFs.
+//! `Cb_r = Tᵀ(Cb − CP)`, the inertial input `Mb_r = −TᵀMP` of a body tied
+//! to a base and the base mass `Mbb = PᵀMP` that moves rigidly with the
+//! bases. The reduced coordinates keep the labels of the master DoFs.
 //! The slave of a row is the follower's DoF that takes the largest part in it
 //! (so a seat occupant, not the vehicle, loses its DoF across the seat line),
 //! unless that part is below 1 % of the row's largest, when the row's largest
@@ -364,7 +365,8 @@ impl Reduction {
         self.t.transpose() * (b - a * &self.p)
     }
 
-    /// `Kbb − PᵀKb − KbᵀP + PᵀKP`: the base matrix of `A` in reduced form.
+    /// `Kbb − PᵀKb − KbᵀP + PᵀKP`: the base matrix of `A` in reduced form
+    /// (`PᵀMP` for the mass, whose input and base terms are zero).
     pub fn base(&self, a: &DMatrix<f64>, b: &DMatrix<f64>, bb: &DMatrix<f64>) -> DMatrix<f64> {
         let pt = self.p.transpose();
         let r = bb - &pt * b - b.transpose() * &self.p + &pt * a * &self.p;

@@ -35,6 +35,12 @@ pub struct SystemParts {
     pub base_stiffness: DMatrix<f64>,
     /// Base damping `Cbb` (nb × nb).
     pub base_damping: DMatrix<f64>,
+    /// Base mass `Mbb` (nb × nb; kg): force on the bases per unit base
+    /// acceleration with the DoFs held — the inertia that moves rigidly with
+    /// the bases (`PᵀMP` of a body welded to a base, or held to it in some
+    /// direction by a slider). Symmetric positive semi-definite; zero when
+    /// every body is joined to the bases by spring–dampers only.
+    pub base_mass: DMatrix<f64>,
     /// Labels of the DoFs, in the order of `q` (n labels).
     pub dof_labels: Vec<String>,
     /// Labels of the independent base motions, in the order of `u` (nb labels).
@@ -46,15 +52,17 @@ pub struct SystemParts {
 /// `u` the independent base motions.
 ///
 /// The force the bases exert on the system, along each base motion, is
-/// `F = Kbb u + Cbb u' − Kbᵀ q − Cbᵀ q'` (the driving-point force that apparent
-/// mass and impedance divide by the base motion).
+/// `F = Kbb u + Cbb u' + Mbb u'' − Kbᵀ q − Cbᵀ q' − Mbᵀ q''` (the
+/// driving-point force that apparent mass and impedance divide by the base
+/// motion); `Mb` and `Mbb` are the inertia of bodies tied to a base by
+/// joints, zero without joints.
 ///
 /// The system is linearized about static equilibrium: gravity preloads the
 /// springs but, being constant, drops out of the motion about that state.
 ///
 /// A `System` exists only through [`System::new`], which checks shapes,
-/// finiteness, the symmetry of `M`, `C`, `K` and that `M` is positive
-/// definite; every solver may rely on these.
+/// finiteness, the symmetry of `M`, `C`, `K` and `Mbb`, that `M` is positive
+/// definite and `Mbb` positive semi-definite; every solver may rely on these.
 #[derive(Debug, Clone, PartialEq)]
 pub struct System {
     parts: SystemParts,
@@ -67,12 +75,13 @@ impl System {
     /// # Errors
     /// [`Error::MatrixShape`] for a matrix or label list of the wrong size,
     /// [`Error::BadMatrix`] for a non-finite entry, an asymmetric pair in `M`,
-    /// `C` or `K`, or an `M` that is not positive definite — each naming the
-    /// matrix and the entry.
+    /// `C`, `K` or `Mbb`, an `M` that is not positive definite or an `Mbb`
+    /// that is not positive semi-definite — each naming the matrix and the
+    /// entry.
     pub fn new(parts: SystemParts) -> Result<System> {
         let n = parts.dof_labels.len();
         let nb = parts.base_labels.len();
-        let shapes: [(&'static str, &DMatrix<f64>, (usize, usize)); 8] = [
+        let shapes: [(&'static str, &DMatrix<f64>, (usize, usize)); 9] = [
             ("M", &parts.mass, (n, n)),
             ("C", &parts.damping, (n, n)),
             ("K", &parts.stiffness, (n, n)),
@@ -81,6 +90,7 @@ impl System {
             ("Mb", &parts.input_mass, (n, nb)),
             ("Kbb", &parts.base_stiffness, (nb, nb)),
             ("Cbb", &parts.base_damping, (nb, nb)),
+            ("Mbb", &parts.base_mass, (nb, nb)),
         ];
         if n == 0 {
             return Err(Error::MatrixShape {
@@ -116,10 +126,11 @@ impl System {
             ("M", &parts.mass),
             ("C", &parts.damping),
             ("K", &parts.stiffness),
+            ("Mbb", &parts.base_mass),
         ] {
             let tol = SYMMETRY_TOLERANCE * m.amax();
-            for j in 0..n {
-                for i in j + 1..n {
+            for j in 0..m.ncols() {
+                for i in j + 1..m.nrows() {
                     if (m[(i, j)] - m[(j, i)]).abs() > tol {
                         return Err(Error::BadMatrix {
                             matrix,
@@ -140,6 +151,16 @@ impl System {
                 value: parts.mass[(j, j)],
                 problem: "ends a leading block that is not positive definite \
                           (the mass matrix must be positive definite)",
+            });
+        }
+        if let Some((j, value)) = negative_direction(&parts.base_mass) {
+            return Err(Error::BadMatrix {
+                matrix: "Mbb",
+                row: j,
+                col: j,
+                value,
+                problem: "is the largest entry of a direction of negative inertia \
+                          (the base mass matrix must be positive semi-definite)",
             });
         }
         let mass_is_diagonal = (0..n).all(|j| (0..n).all(|i| i == j || parts.mass[(i, j)] == 0.0));
@@ -194,6 +215,12 @@ impl System {
         &self.parts.base_damping
     }
 
+    /// Base mass `Mbb` (nb × nb; kg), symmetric positive semi-definite: the
+    /// inertia carried rigidly by the bases (zero without joints).
+    pub fn base_mass(&self) -> &DMatrix<f64> {
+        &self.parts.base_mass
+    }
+
     /// Labels of the DoFs, in the order of `q`: `body.z`, `body.x`, `body.pitch`.
     pub fn dof_labels(&self) -> &[String] {
         &self.parts.dof_labels
@@ -238,6 +265,32 @@ impl System {
     pub fn mass_diagonal(&self) -> DVector<f64> {
         self.parts.mass.diagonal()
     }
+}
+
+/// For a symmetric `m` with an eigenvalue below `−SYMMETRY_TOLERANCE` of its
+/// largest magnitude (beyond the eigenvalues' rounding, about `ε‖m‖`): the
+/// index of the largest component of that eigenvector and the diagonal entry
+/// there; `None` for a positive semi-definite `m`.
+fn negative_direction(m: &DMatrix<f64>) -> Option<(usize, f64)> {
+    if m.nrows() == 0 || m.amax() == 0.0 {
+        return None;
+    }
+    let eig = m.clone().symmetric_eigen();
+    let scale = eig.eigenvalues.amax();
+    let (k, least) =
+        eig.eigenvalues
+            .iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |a, (k, v)| if v < a.1 { (k, v) } else { a },
+            );
+    if least >= -SYMMETRY_TOLERANCE * scale {
+        return None;
+    }
+    let j = eig.eigenvectors.column(k).iamax();
+    Some((j, m[(j, j)]))
 }
 
 /// The first pivot at which the Cholesky factorization of the symmetric `m`

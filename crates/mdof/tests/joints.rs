@@ -87,6 +87,42 @@ fn slider_on_a_vertically_driven_base_equals_its_closed_form() {
 }
 
 #[test]
+fn base_mass_is_the_mass_held_to_the_base() {
+    // On a slider inclined by α the mass moves with the floor across the line:
+    // a floor motion u_z carries it by −sin α u_z along (cos α, −sin α). With
+    // the body turned with the line its z, the master, is along the line, so
+    // T = ½ m (s'² + sin²α u_z'²) with s = m.z: Mbb = m sin²α, Mb = 0 (the
+    // two motions are orthogonal). (Mbb and Mb depend on the coordinates the
+    // reduction keeps; the base force they make up does not.)
+    let mass = 80.0;
+    for alpha in [60.0_f64, 25.0, 0.0] {
+        let sys = inclined_slider(alpha, alpha).assemble().unwrap();
+        let z = sys.base_index("floor.z").unwrap();
+        let want = mass * alpha.to_radians().sin().powi(2);
+        assert!(
+            (sys.base_mass()[(z, z)] - want).abs() < 1e-12 * mass,
+            "α {alpha}"
+        );
+        assert!(sys.input_mass().amax() < 1e-12 * mass, "α {alpha}");
+    }
+    // Spring–dampers only: no mass moves rigidly with a base.
+    let mut m = inclined_slider(30.0, 0.0);
+    m.joints.clear();
+    m.elements.push(
+        Element::spring_damper(
+            "fore_aft",
+            "floor",
+            "m",
+            wbv_mdof::Coefficients { k: 1.0e4, c: 0.0 },
+        )
+        .along(Axis::X),
+    );
+    let sys = m.assemble().unwrap();
+    assert_eq!(sys.base_mass().shape(), (2, 2));
+    assert!(sys.base_mass().iter().all(|&v| v == 0.0));
+}
+
+#[test]
 fn slider_slave_is_the_follower_across_its_line() {
     // With the body turned with the line, its own x is across the line.
     let asm = inclined_slider(60.0, 60.0).assembly().unwrap();
@@ -126,6 +162,13 @@ fn pin_on_a_lever_arm_equals_the_hand_derived_matrices() {
     assert!(rel(sys.input_stiffness()[(0, wx)], k * l) < 1e-14);
     assert!(rel(sys.input_mass()[(0, px)], -m * l) < 1e-14);
     assert!(sys.input_mass()[(0, wx)].abs() < 1e-300);
+    // T at θ' = 0 is ½ m (u_px'² + u_pz'²): Mbb = m on the pivot's x and z.
+    let pz = sys.base_index("pivot.z").unwrap();
+    let mbb = sys.base_mass();
+    assert!(rel(mbb[(px, px)], m) < 1e-14 && rel(mbb[(pz, pz)], m) < 1e-14);
+    for (i, j) in [(px, pz), (px, wx), (pz, wx), (wx, wx)] {
+        assert!(mbb[(i, j)].abs() < 1e-300 && mbb[(j, i)].abs() < 1e-300);
+    }
     // The pin carries the whole weight: m g up on the bar, nothing fore-aft.
     let (_, forces) = asm.static_state(9.81).unwrap();
     assert!(rel(forces[0].z, m * 9.81) < 1e-12, "{:?}", forces[0]);

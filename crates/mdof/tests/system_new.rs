@@ -16,6 +16,7 @@ fn parts() -> SystemParts {
         input_mass: DMatrix::zeros(2, 1),
         base_stiffness: DMatrix::from_element(1, 1, 2.0e4),
         base_damping: DMatrix::from_element(1, 1, 20.0),
+        base_mass: DMatrix::zeros(1, 1),
         dof_labels: vec!["a.z".into(), "b.z".into()],
         base_labels: vec!["seat.z".into()],
     }
@@ -124,6 +125,79 @@ fn refuses_a_mass_matrix_that_is_not_positive_definite() {
         Error::BadMatrix {
             matrix: "M",
             row: 0,
+            ..
+        }
+    ));
+}
+
+/// `parts()` with a second base, `back.x`, acting on `b` through a spring.
+fn two_bases() -> SystemParts {
+    let mut p = parts();
+    p.stiffness[(1, 1)] += 5.0e3;
+    p.input_stiffness = DMatrix::from_row_slice(2, 2, &[2.0e4, 0.0, 0.0, 5.0e3]);
+    p.input_damping = DMatrix::zeros(2, 2);
+    p.input_mass = DMatrix::zeros(2, 2);
+    p.base_stiffness = DMatrix::from_row_slice(2, 2, &[2.0e4, 0.0, 0.0, 5.0e3]);
+    p.base_damping = DMatrix::zeros(2, 2);
+    p.base_mass = DMatrix::zeros(2, 2);
+    p.base_labels.push("back.x".into());
+    p
+}
+
+#[test]
+fn base_mass_is_symmetric_positive_semi_definite() {
+    // Definite (det 500) and semi-definite (det 0) pass.
+    for entries in [[30.0, 10.0, 10.0, 20.0], [4.0, 2.0, 2.0, 1.0]] {
+        let mut p = two_bases();
+        p.base_mass = DMatrix::from_row_slice(2, 2, &entries);
+        let sys = System::new(p).unwrap();
+        assert_eq!(sys.base_mass()[(0, 1)], entries[1]);
+    }
+    let mut p = two_bases();
+    p.base_mass = DMatrix::from_row_slice(2, 2, &[4.0, 2.0, 1.0, 1.0]);
+    let e = System::new(p).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::BadMatrix {
+                matrix: "Mbb",
+                row: 1,
+                col: 0,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // A negative inertia on the diagonal, or in a direction between the bases
+    // (eigenvalues 4 and −2, positive diagonal).
+    for (entries, row) in [
+        ([1.0, 0.0, 0.0, -2.0], Some(1)),
+        ([1.0, 3.0, 3.0, 1.0], None),
+    ] {
+        let mut p = two_bases();
+        p.base_mass = DMatrix::from_row_slice(2, 2, &entries);
+        let e = System::new(p).unwrap_err();
+        match e {
+            Error::BadMatrix {
+                matrix: "Mbb",
+                row: r,
+                col,
+                ..
+            } => {
+                assert_eq!(r, col);
+                assert!(row.is_none_or(|want| want == r), "{e}");
+                assert!(e.to_string().contains("positive semi-definite"), "{e}");
+            }
+            _ => panic!("{e}"),
+        }
+    }
+    let mut p = two_bases();
+    p.base_mass = DMatrix::zeros(1, 1);
+    assert!(matches!(
+        System::new(p).unwrap_err(),
+        Error::MatrixShape {
+            matrix: "Mbb",
+            expected: (2, 2),
             ..
         }
     ));

@@ -5,7 +5,8 @@
 //! the DoF amplitudes solve `(K − ω² M + iω C) X = (Kb + iω Cb − ω² Mb) U`.
 //! The transmissibility `X/U` is also the ratio of absolute accelerations. The
 //! force the base exerts on the system is
-//! `F = (Kbb + iω Cbb) U − (Kb + iω Cb)ᵀ X + ω² Mbᵀ X`; apparent mass is
+//! `F = (Kbb + iω Cbb − ω² Mbb) U − (Kb + iω Cb)ᵀ X + ω² Mbᵀ X` (`Mb`, `Mbb`:
+//! the inertia of bodies tied to the base by joints); apparent mass is
 //! `F / (−ω² U)` and impedance `F / (iω U)`.
 
 use std::f64::consts::PI;
@@ -354,7 +355,8 @@ impl FrequencyResponse {
     }
 
     /// Apparent mass `F / a_base` (kg) at base input `input`, with the other
-    /// bases held. At 0 Hz it is the limit `rᵀ M r − 2 rᵀ Mb` (the total
+    /// bases held; it includes `Mbb`, the mass that joints tie rigidly to the
+    /// base. At 0 Hz it is the limit `rᵀ M r − 2 rᵀ Mb + Mbb` (the total
     /// supported mass for a base that carries the system rigidly,
     /// `r = K⁻¹ Kb`).
     ///
@@ -535,23 +537,23 @@ impl FrequencyResponse {
     /// The quantity at `ω > 0` from the value `v` a kernel (`from_kernel`)
     /// or the direct solve gave: a displacement as it is; for the base-force
     /// quantities `v = (Kb + iω Cb − ω² Mb)ᵀ X`, and the apparent mass is
-    /// `(Kbb + iω Cbb − v) / (−ω²)`, except that the modal sum of a base
-    /// that carries the system rigidly is the apparent mass itself.
+    /// `(Kbb + iω Cbb − v) / (−ω²) + Mbb`, except that the modal sum of a
+    /// base that carries the system rigidly gives the first term itself.
     fn quantity_at(&self, job: &Job<'_>, omega: f64, v: C64, from_kernel: bool) -> C64 {
         let b = job.b;
-        match job.quantity {
-            Quantity::Displacement { .. } => v,
-            _ if from_kernel && job.rigid && matches!(job.route, Route::Modal(..)) => {
-                with_impedance(job.quantity, omega, v)
-            }
+        let dofs = match job.quantity {
+            Quantity::Displacement { .. } => return v,
+            _ if from_kernel && job.rigid && matches!(job.route, Route::Modal(..)) => v,
             Quantity::ApparentMass | Quantity::Impedance => {
                 let own = C64::new(
                     self.sys.base_stiffness()[(b, b)],
                     omega * self.sys.base_damping()[(b, b)],
                 );
-                with_impedance(job.quantity, omega, (own - v) / (-omega * omega))
+                (own - v) / (-omega * omega)
             }
-        }
+        };
+        let carried = self.sys.base_mass()[(b, b)];
+        with_impedance(job.quantity, omega, dofs + carried)
     }
 
     /// The kernel-free value at `ω > 0` by a band LU of `K − ω² M + iω C`
@@ -605,7 +607,8 @@ impl FrequencyResponse {
                     return Ok(C64::new(0.0, 0.0));
                 }
                 let mb = self.sys.input_mass().column(b);
-                let mass = (self.sys.mass() * r).dot(&r) - 2.0 * mb.dot(&r);
+                let mass =
+                    (self.sys.mass() * r).dot(&r) - 2.0 * mb.dot(&r) + self.sys.base_mass()[(b, b)];
                 Ok(C64::new(mass, 0.0))
             }
         }
@@ -661,8 +664,8 @@ pub fn direct_relative_transmissibility(
 }
 
 /// Apparent mass (kg) by a direct complex solve per frequency, from the base
-/// force `F = (Kbb + iω Cbb) − (Kb + iω Cb)ᵀ X` divided by `−ω²`: the
-/// reference for [`FrequencyResponse::apparent_mass`].
+/// force `F = Kbb + iω Cbb − ω² Mbb − (Kb + iω Cb − ω² Mb)ᵀ X` divided by
+/// `−ω²`: the reference for [`FrequencyResponse::apparent_mass`].
 ///
 /// # Errors
 /// As [`FrequencyResponse::apparent_mass`].

@@ -123,8 +123,10 @@ pub struct TimeHistory {
     /// Labels of the bases, in the order of `base_force`.
     pub base_labels: Vec<String>,
     /// Force each base exerts on the system along its motion (N), about static
-    /// equilibrium: `F = Kbb u + Cbb u' − Kbᵀ q − Cbᵀ q'` (without the inertia
-    /// of a body tied to the base by a joint, which `System` does not carry).
+    /// equilibrium: `F = Kbb u + Cbb u' + Mbb u'' − Kbᵀ q − Cbᵀ q' − Mbᵀ q''`
+    /// (`Mb`, `Mbb`: the inertia of bodies tied to the base by joints; for
+    /// bases given as displacement and velocity `u''` is taken from the
+    /// velocity series as for the accelerations).
     pub base_force: Vec<Vec<f64>>,
 }
 
@@ -245,7 +247,7 @@ pub fn simulate_with<S: AsRef<str>>(
     let displacement = take(no);
     let velocity = take(no);
     let mut acceleration = take(no);
-    let base_force = take(sys.n_bases());
+    let mut base_force = take(sys.n_bases());
     if let BaseMotion::Displacement(series) = motion {
         add_tied_acceleration(
             sys,
@@ -254,6 +256,7 @@ pub fn simulate_with<S: AsRef<str>>(
             &out_idx,
             dt_s,
             &mut acceleration,
+            &mut base_force,
         )?;
     }
     Ok(TimeHistory {
@@ -441,9 +444,10 @@ impl Simulation {
     }
 }
 
-/// Adds `E u''` to the acceleration of each output (DoF `out_idx[o]`) for a
-/// displacement drive (see the module docs), `u''` by central differences of
-/// each base's velocity series (three-point one-sided at the ends).
+/// Adds `E u''` to the acceleration of each output (DoF `out_idx[o]`) and
+/// `(Mbb − Mbᵀ E) u''` to the base forces for a displacement drive (see the
+/// module docs), `u''` by central differences of each base's velocity series
+/// (three-point one-sided at the ends).
 fn add_tied_acceleration(
     sys: &System,
     tied: &DMatrix<f64>,
@@ -451,10 +455,15 @@ fn add_tied_acceleration(
     out_idx: &[usize],
     dt: f64,
     acceleration: &mut [Vec<f64>],
+    base_force: &mut [Vec<f64>],
 ) -> Result<()> {
     for s in series {
         let c = input_index(sys, &s.base)?;
-        if out_idx.iter().all(|&j| tied[(j, c)] == 0.0) {
+        // Force on base `e` per unit acceleration of base `c`.
+        let carried: Vec<f64> = (0..sys.n_bases())
+            .map(|e| sys.base_mass()[(e, c)] - sys.input_mass().column(e).dot(&tied.column(c)))
+            .collect();
+        if out_idx.iter().all(|&j| tied[(j, c)] == 0.0) && carried.iter().all(|&w| w == 0.0) {
             continue;
         }
         let v = &s.velocity;
@@ -475,6 +484,13 @@ fn add_tied_acceleration(
             if e != 0.0 {
                 for (k, a) in acceleration[o].iter_mut().enumerate() {
                     *a += e * acc(k);
+                }
+            }
+        }
+        for (force, &w) in base_force.iter_mut().zip(&carried) {
+            if w != 0.0 {
+                for (k, f) in force.iter_mut().enumerate() {
+                    *f += w * acc(k);
                 }
             }
         }

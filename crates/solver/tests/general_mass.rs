@@ -35,7 +35,7 @@ fn systems() -> Vec<(&'static str, System)> {
 
 /// Dense solve at `f` Hz of `(K − ω² M + iω C) X = Kb + iω Cb − ω² Mb`: the
 /// DoF displacements per unit base motion and the apparent mass `F / (−ω² U)`
-/// with `F = Kbb + iω Cbb − (Kb + iω Cb − ω² Mb)ᵀ X`.
+/// with `F = Kbb + iω Cbb − ω² Mbb − (Kb + iω Cb − ω² Mb)ᵀ X`.
 fn dense(sys: &System, f: f64) -> (DVector<C64>, C64) {
     let w = 2.0 * std::f64::consts::PI * f;
     let n = sys.n_dofs();
@@ -53,7 +53,11 @@ fn dense(sys: &System, f: f64) -> (DVector<C64>, C64) {
         )
     });
     let x = a.lu().solve(&rhs).unwrap();
-    let force = c(sys.base_stiffness()[(0, 0)], w * sys.base_damping()[(0, 0)]) - rhs.dot(&x);
+    let own = c(
+        sys.base_stiffness()[(0, 0)] - w * w * sys.base_mass()[(0, 0)],
+        w * sys.base_damping()[(0, 0)],
+    );
+    let force = own - rhs.dot(&x);
     (x, force / c(-w * w, 0.0))
 }
 

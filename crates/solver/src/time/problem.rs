@@ -277,14 +277,40 @@ impl Problem {
                 }
             }
         }
+        // The inertia of bodies tied to the bases: −Mbᵀ q'' over the DoFs'
+        // accelerations (the state rows and, relative to a base driven by its
+        // acceleration, E a; for a displacement drive the drive rows, E u''
+        // added after the run with Mbb u'').
+        let mb = sys.input_mass();
+        let tied_force = mb.iter().any(|v| *v != 0.0);
         for c in 0..nb {
             let row = 3 * no + c;
             for i in 0..n {
                 out_c[(row, i)] = -sys.input_stiffness()[(i, c)];
                 out_c[(row, n + i)] = -sys.input_damping()[(i, c)];
             }
+            if tied_force {
+                for j in 0..n {
+                    let w = mb[(j, c)];
+                    if w == 0.0 {
+                        continue;
+                    }
+                    for col in 0..m {
+                        out_c[(row, col)] -= w * a[(n + j, col)];
+                    }
+                    match &rel {
+                        Some(Relative { base, .. }) => out_d[(row, 0)] -= w * tied[(j, *base)],
+                        None => {
+                            for col in 0..pw {
+                                out_d[(row, col)] -= w * b[(n + j, col)];
+                            }
+                        }
+                    }
+                }
+            }
             match &rel {
-                Some(Relative { s_u, s_v, .. }) => {
+                Some(Relative { base, s_u, s_v, .. }) => {
+                    out_d[(row, 0)] += sys.base_mass()[(c, *base)];
                     out_d[(row, 1)] = s_v[c];
                     out_d[(row, 2)] = s_u[c];
                 }
@@ -295,8 +321,8 @@ impl Problem {
                             sys.input_stiffness().column(c).dot(&tied.column(e)),
                             sys.input_damping().column(c).dot(&tied.column(e)),
                         );
-                        out_d[(row, e)] = sys.base_stiffness()[(c, e)] - kt;
-                        out_d[(row, nb + e)] = sys.base_damping()[(c, e)] - ct;
+                        out_d[(row, e)] += sys.base_stiffness()[(c, e)] - kt;
+                        out_d[(row, nb + e)] += sys.base_damping()[(c, e)] - ct;
                     }
                 }
             }
