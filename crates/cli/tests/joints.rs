@@ -398,3 +398,45 @@ fn wei_template_gives_the_fore_aft_response_and_the_horizontal_backrest_force() 
         assert!(f2 < 1e-9, "|F_2/a_z| = {f2}");
     }
 }
+
+#[test]
+fn bodies_held_fore_aft_by_sliders_make_up_the_seats_fore_aft_apparent_mass() {
+    // The Wei (2000) template holds every body fore-aft to the seat (or the
+    // backrest, which moves with it) by sliders along z: fore-aft the seat
+    // carries the whole body rigidly, so its apparent mass is the sum of the
+    // masses in the model file at every frequency, phase 0.
+    let path = fixture("models/templates/wei_2000.json");
+    let model: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let total: f64 = model["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["mass"].as_f64().unwrap())
+        .sum();
+    let v = ok_json(&[
+        "frf",
+        path.to_str().unwrap(),
+        "--input",
+        "seat.x",
+        "--kind",
+        "apparent-mass",
+        "--from",
+        "0.5",
+        "--to",
+        "20",
+        "--step",
+        "0.5",
+        "--format",
+        "json",
+    ]);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 40);
+    for r in rows {
+        let f = r["frequency_hz"].as_f64().unwrap();
+        assert!(
+            rel(r["magnitude"].as_f64().unwrap(), total) < 1e-9,
+            "{f} Hz"
+        );
+        assert!(r["phase_deg"].as_f64().unwrap().abs() < 1e-6, "{f} Hz");
+    }
+}
