@@ -151,7 +151,7 @@ fn base_mass_is_symmetric_positive_semi_definite() {
         let mut p = two_bases();
         p.base_mass = DMatrix::from_row_slice(2, 2, &entries);
         let sys = System::new(p).unwrap();
-        assert_eq!(sys.base_mass()[(0, 1)], entries[1]);
+        assert_eq!(sys.base_mass(), &DMatrix::from_row_slice(2, 2, &entries));
     }
     let mut p = two_bases();
     p.base_mass = DMatrix::from_row_slice(2, 2, &[4.0, 2.0, 1.0, 1.0]);
