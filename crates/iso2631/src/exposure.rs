@@ -21,48 +21,25 @@ pub struct AxisFactors {
 }
 
 impl AxisFactors {
+    /// The factors `k_x, k_y, k_z` (1).
+    const fn new(x: f64, y: f64, z: f64) -> AxisFactors {
+        AxisFactors { x, y, z }
+    }
+
     /// Seated, health (7.2.3): 1.4, 1.4, 1.0 with Wd, Wd, Wk.
-    pub const SEATED_HEALTH: AxisFactors = AxisFactors {
-        x: 1.4,
-        y: 1.4,
-        z: 1.0,
-    };
+    pub const SEATED_HEALTH: AxisFactors = AxisFactors::new(1.4, 1.4, 1.0);
     /// Seated, comfort, seat surface (8.2.2): 1, 1, 1 with Wd, Wd, Wk.
-    pub const SEATED_COMFORT: AxisFactors = AxisFactors {
-        x: 1.0,
-        y: 1.0,
-        z: 1.0,
-    };
+    pub const SEATED_COMFORT: AxisFactors = AxisFactors::new(1.0, 1.0, 1.0);
     /// Standing, comfort: 1, 1, 1 with Wd, Wd, Wk.
-    pub const STANDING_COMFORT: AxisFactors = AxisFactors {
-        x: 1.0,
-        y: 1.0,
-        z: 1.0,
-    };
+    pub const STANDING_COMFORT: AxisFactors = AxisFactors::new(1.0, 1.0, 1.0);
     /// Recumbent: 1, 1, 1 with Wd, Wd, Wk (pelvis) or Wj (head, vertical).
-    pub const RECUMBENT: AxisFactors = AxisFactors {
-        x: 1.0,
-        y: 1.0,
-        z: 1.0,
-    };
+    pub const RECUMBENT: AxisFactors = AxisFactors::new(1.0, 1.0, 1.0);
     /// Seat back, comfort: 0.8, 0.5, 0.4 with Wc, Wd, Wd.
-    pub const SEAT_BACK_COMFORT: AxisFactors = AxisFactors {
-        x: 0.8,
-        y: 0.5,
-        z: 0.4,
-    };
+    pub const SEAT_BACK_COMFORT: AxisFactors = AxisFactors::new(0.8, 0.5, 0.4);
     /// Rotation on the seat, comfort (r_x, r_y, r_z): 0.63, 0.4, 0.2 with We.
-    pub const ROTATIONAL_SEAT_COMFORT: AxisFactors = AxisFactors {
-        x: 0.63,
-        y: 0.4,
-        z: 0.2,
-    };
+    pub const ROTATIONAL_SEAT_COMFORT: AxisFactors = AxisFactors::new(0.63, 0.4, 0.2);
     /// Feet of a seated person, comfort: 0.25, 0.25, 0.4 with Wk.
-    pub const FEET_SEATED_COMFORT: AxisFactors = AxisFactors {
-        x: 0.25,
-        y: 0.25,
-        z: 0.4,
-    };
+    pub const FEET_SEATED_COMFORT: AxisFactors = AxisFactors::new(0.25, 0.25, 0.4);
 
     /// The vibration total value `a_v = √((k_x a_wx)² + (k_y a_wy)² + (k_z a_wz)²)`
     /// (m/s²) of ISO 2631-1 Eq. (10) from the three weighted r.m.s. values (m/s²).
@@ -79,25 +56,28 @@ impl AxisFactors {
 }
 
 fn check_nonnegative(parameter: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidParameter {
-            parameter,
-            value,
-            expected: "finite and not negative",
-        })
-    }
+    check(parameter, value, value >= 0.0, "finite and not negative")
 }
 
 fn check_positive(parameter: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
+    check(parameter, value, value > 0.0, "positive and finite")
+}
+
+/// `Ok` for a finite `value` within its range (`in_range`), else an
+/// [`Error::InvalidParameter`] saying what is `expected`.
+fn check(
+    parameter: &'static str,
+    value: f64,
+    in_range: bool,
+    expected: &'static str,
+) -> Result<()> {
+    if value.is_finite() && in_range {
         Ok(())
     } else {
         Err(Error::InvalidParameter {
             parameter,
             value,
-            expected: "positive and finite",
+            expected,
         })
     }
 }

@@ -103,6 +103,10 @@ impl Weighting {
         Weighting::Wh,
     ];
 
+    /// The weightings of ISO 2631-1:1997 Annex A: Wk, Wd, Wf, Wc, We, Wj
+    /// (the first six of [`Weighting::ALL`]).
+    pub const ISO_2631_1: &'static [Weighting] = Weighting::ALL.split_at(6).0;
+
     /// Parses a weighting name, case-insensitive: `"wk"`, `"Wd"`, `"WF"`, ...
     ///
     /// # Errors
@@ -135,7 +139,10 @@ impl Weighting {
     /// The parameters of ISO 8041-1:2017 Table 3 (as collected in
     /// `fixtures/reference/weightings.json`).
     pub fn parameters(self) -> WeightingParameters {
-        let p = |f1, f2, f3, f4, q4, f5, q5, f6, q6, gain| WeightingParameters {
+        // Arguments: the band limits (f1, f2), the transition (f3, f4, q4),
+        // the upward step (f5, q5, f6, q6) and the gain K; an absent stage's
+        // quality factors are NaN.
+        let p = |(f1, f2), (f3, f4, q4), (f5, q5, f6, q6), gain| WeightingParameters {
             f1,
             f2,
             f3,
@@ -148,104 +155,43 @@ impl Weighting {
             gain,
         };
         let nan = f64::NAN;
+        let band = (0.4, 100.0);
+        let no_step = (None, nan, None, nan);
         match self {
             Weighting::Wk => p(
-                0.4,
-                100.0,
-                Some(12.5),
-                Some(12.5),
-                0.63,
-                Some(2.37),
-                0.91,
-                Some(3.35),
-                0.91,
+                band,
+                (Some(12.5), Some(12.5), 0.63),
+                (Some(2.37), 0.91, Some(3.35), 0.91),
                 1.0,
             ),
-            Weighting::Wd => p(
-                0.4,
-                100.0,
-                Some(2.0),
-                Some(2.0),
-                0.63,
-                None,
-                nan,
-                None,
-                nan,
-                1.0,
-            ),
+            Weighting::Wd => p(band, (Some(2.0), Some(2.0), 0.63), no_step, 1.0),
             Weighting::Wf => p(
-                0.08,
-                0.63,
-                None,
-                Some(0.25),
-                0.86,
-                Some(0.0625),
-                0.8,
-                Some(0.1),
-                0.8,
+                (0.08, 0.63),
+                (None, Some(0.25), 0.86),
+                (Some(0.0625), 0.8, Some(0.1), 0.8),
                 1.0,
             ),
-            Weighting::Wc => p(
-                0.4,
-                100.0,
-                Some(8.0),
-                Some(8.0),
-                0.63,
-                None,
-                nan,
-                None,
-                nan,
-                1.0,
-            ),
-            Weighting::We => p(
-                0.4,
-                100.0,
-                Some(1.0),
-                Some(1.0),
-                0.63,
-                None,
-                nan,
-                None,
-                nan,
-                1.0,
-            ),
+            Weighting::Wc => p(band, (Some(8.0), Some(8.0), 0.63), no_step, 1.0),
+            Weighting::We => p(band, (Some(1.0), Some(1.0), 0.63), no_step, 1.0),
             Weighting::Wj => p(
-                0.4,
-                100.0,
-                None,
-                None,
-                nan,
-                Some(3.75),
-                0.91,
-                Some(5.32),
-                0.91,
+                band,
+                (None, None, nan),
+                (Some(3.75), 0.91, Some(5.32), 0.91),
                 1.0,
             ),
             Weighting::Wb => p(
-                0.4,
-                100.0,
-                Some(16.0),
-                Some(16.0),
-                0.55,
-                Some(2.5),
-                0.9,
-                Some(4.0),
-                0.95,
+                band,
+                (Some(16.0), Some(16.0), 0.55),
+                (Some(2.5), 0.9, Some(4.0), 0.95),
                 1.024,
             ),
             // ISO 8041-1 exact corners: f1 = 10^-0.1, f3 = f4 = 1/(0.028·2π).
             Weighting::Wm => {
                 let f34 = 1.0 / (0.028 * 2.0 * PI);
                 p(
-                    10f64.powf(-0.1),
-                    100.0,
-                    Some(f34),
-                    Some(f34),
-                    0.5,
-                    None,
-                    nan,
-                    None,
-                    nan,
+                    (10f64.powf(-0.1), 100.0),
+                    (Some(f34), Some(f34), 0.5),
+                    no_step,
                     1.0,
                 )
             }
@@ -253,15 +199,9 @@ impl Weighting {
             Weighting::Wh => {
                 let f34 = 100.0 / (2.0 * PI);
                 p(
-                    10f64.powf(0.8),
-                    10f64.powf(3.1),
-                    Some(f34),
-                    Some(f34),
-                    0.64,
-                    None,
-                    nan,
-                    None,
-                    nan,
+                    (10f64.powf(0.8), 10f64.powf(3.1)),
+                    (Some(f34), Some(f34), 0.64),
+                    no_step,
                     1.0,
                 )
             }
