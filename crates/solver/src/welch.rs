@@ -216,20 +216,26 @@ pub fn welch_transfer(
 mod tests {
     use super::*;
 
-    #[test]
-    fn pure_gain_and_delay_are_recovered() {
-        // y[k] = 2 x[k − 3]: H1 = 2 e^{−iω·3/fs} exactly (circular effects
-        // average out for white-ish input; a deterministic pseudo-random input).
-        let fs = 100.0;
-        let mut state = 12345_u64;
-        let x: Vec<f64> = (0..20_000)
+    /// `len` deterministic pseudo-random samples, uniform on [−½, ½): the
+    /// top 53 bits of a 64-bit linear congruential sequence from `seed`.
+    fn uniform_noise(len: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed;
+        (0..len)
             .map(|_| {
                 state = state
                     .wrapping_mul(6364136223846793005)
                     .wrapping_add(1442695040888963407);
                 (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
             })
-            .collect();
+            .collect()
+    }
+
+    #[test]
+    fn pure_gain_and_delay_are_recovered() {
+        // y[k] = 2 x[k − 3]: H1 = 2 e^{−iω·3/fs} exactly (circular effects
+        // average out for white-ish input; a deterministic pseudo-random input).
+        let fs = 100.0;
+        let x = uniform_noise(20_000, 12345);
         let y: Vec<f64> = (0..x.len())
             .map(|k| if k >= 3 { 2.0 * x[k - 3] } else { 0.0 })
             .collect();
@@ -255,15 +261,7 @@ mod tests {
 
     #[test]
     fn white_noise_psd_integrates_to_variance() {
-        let mut state = 99_u64;
-        let x: Vec<f64> = (0..50_000)
-            .map(|_| {
-                state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            })
-            .collect();
+        let x = uniform_noise(50_000, 99);
         let fs = 200.0;
         let est = welch_transfer(&x, &x, fs, &WelchOptions::default()).unwrap();
         let df = fs / 1024.0;
