@@ -7,28 +7,12 @@
 #[non_exhaustive]
 pub enum Error {
     /// The JSON text is not a valid vehicle description.
-    #[error("vehicle JSON, line {line} column {column}: {message}")]
-    Json {
-        /// Line of the fault (1-based).
-        line: usize,
-        /// Column of the fault (1-based).
-        column: usize,
-        /// What the reader found wrong.
-        message: String,
-    },
+    #[error("vehicle JSON, {0}")]
+    Json(JsonFault),
     /// A numeric field is out of its physical range (non-positive, negative or
     /// not finite).
-    #[error("{item}: `{field}` {expected}, got {value}")]
-    BadValue {
-        /// The item, e.g. "seat `passenger1`" or "rounded hump".
-        item: String,
-        /// The field, e.g. "x" or "height".
-        field: &'static str,
-        /// What it must be, e.g. "must be positive and finite".
-        expected: &'static str,
-        /// The value given.
-        value: f64,
-    },
+    #[error(transparent)]
+    BadValue(#[from] BadValue),
     /// Two seats share a name.
     #[error("vehicle `{vehicle}`: two seats are named `{name}`")]
     DuplicateSeat {
@@ -109,21 +93,86 @@ pub enum Error {
     },
 }
 
+/// Where and why a JSON text could not be read (the description crates
+/// share it: each names its own kind of text before it).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("line {line} column {column}: {message}")]
+pub struct JsonFault {
+    /// Line of the fault (1-based).
+    pub line: usize,
+    /// Column of the fault (1-based).
+    pub column: usize,
+    /// What the reader found wrong.
+    pub message: String,
+}
+
+impl From<&serde_json::Error> for JsonFault {
+    /// The reader's fault, its message without the position it appends.
+    fn from(e: &serde_json::Error) -> JsonFault {
+        let m = e.to_string();
+        JsonFault {
+            line: e.line(),
+            column: e.column(),
+            message: match m.rfind(" at line ") {
+                Some(i) => m[..i].to_owned(),
+                None => m,
+            },
+        }
+    }
+}
+
+/// A numeric field out of its physical range (the description crates share it).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{item}: `{field}` {expected}, got {value}")]
+pub struct BadValue {
+    /// The item, e.g. "seat `passenger1`" or "rounded hump".
+    pub item: String,
+    /// The field, e.g. "x" or "height".
+    pub field: &'static str,
+    /// What it must be, e.g. "must be positive and finite".
+    pub expected: &'static str,
+    /// The value given.
+    pub value: f64,
+}
+
+impl BadValue {
+    /// `Ok(value)` when `value` is finite and `in_range`, else the fault of
+    /// `item`'s `field` saying what it is `expected` to be.
+    ///
+    /// # Errors
+    /// The [`BadValue`] when `value` is not finite or not `in_range`.
+    pub fn check(
+        item: impl FnOnce() -> String,
+        field: &'static str,
+        value: f64,
+        in_range: bool,
+        expected: &'static str,
+    ) -> std::result::Result<f64, BadValue> {
+        if value.is_finite() && in_range {
+            Ok(value)
+        } else {
+            Err(BadValue {
+                item: item(),
+                field,
+                expected,
+                value,
+            })
+        }
+    }
+}
+
 /// Result with the crate's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// `Ok(v)` when `v` is finite and positive, else a [`Error::BadValue`].
 pub(crate) fn positive(item: impl FnOnce() -> String, field: &'static str, v: f64) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::BadValue {
-            item: item(),
-            field,
-            expected: "must be positive and finite",
-            value: v,
-        })
-    }
+    Ok(BadValue::check(
+        item,
+        field,
+        v,
+        v > 0.0,
+        "must be positive and finite",
+    )?)
 }
 
 /// `Ok(v)` when `v` is finite and not negative, else a [`Error::BadValue`].
@@ -132,28 +181,16 @@ pub(crate) fn non_negative(
     field: &'static str,
     v: f64,
 ) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::BadValue {
-            item: item(),
-            field,
-            expected: "must be finite and not negative",
-            value: v,
-        })
-    }
+    Ok(BadValue::check(
+        item,
+        field,
+        v,
+        v >= 0.0,
+        "must be finite and not negative",
+    )?)
 }
 
 /// `Ok(v)` when `v` is finite, else a [`Error::BadValue`].
 pub(crate) fn finite(item: impl FnOnce() -> String, field: &'static str, v: f64) -> Result<f64> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(Error::BadValue {
-            item: item(),
-            field,
-            expected: "must be finite",
-            value: v,
-        })
-    }
+    Ok(BadValue::check(item, field, v, true, "must be finite")?)
 }

@@ -50,7 +50,7 @@ mod ride;
 mod road;
 mod vehicle;
 
-pub use error::{Error, Result};
+pub use error::{BadValue, Error, JsonFault, Result};
 pub use ride::{
     DailyExposure, Frame, PreparedRide, Ride, RideHistories, RideRow, SeatHistory, SpineEdition,
     sweep_road_classes, sweep_speeds,

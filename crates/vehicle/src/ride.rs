@@ -11,7 +11,7 @@ use wbv_iso2631::{
 use wbv_mdof::System;
 use wbv_solver::{BaseMotion, BaseSeries, simulate};
 
-use crate::error::{Error, Result, positive};
+use crate::error::{BadValue, Error, Result, positive};
 use crate::road::{Road, RoadClass, RoadProfile};
 use crate::vehicle::{BODY, FRONT_ROAD, Occupant, REAR_ROAD, Vehicle};
 use wbv_mdof::Endpoint;
@@ -135,12 +135,13 @@ impl Ride {
             .min_sample_rate_hz()
             .max(Weighting::Wd.min_sample_rate_hz());
         if !(self.sample_rate_hz.is_finite() && self.sample_rate_hz >= min_fs) {
-            return Err(Error::BadValue {
+            return Err(BadValue {
                 item: "ride".into(),
                 field: "sample_rate_hz",
                 expected: "must be finite and at least the Wk/Wd minimum (250 Hz)",
                 value: self.sample_rate_hz,
-            });
+            }
+            .into());
         }
         let model = self.vehicle.model()?;
         let assembly = model.assembly()?;

@@ -9,7 +9,7 @@ use realfft::RealFftPlanner;
 use realfft::num_complex::Complex;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result, finite, positive};
+use crate::error::{BadValue, Error, Result, finite, positive};
 
 /// One speed hump, its profile a function of the distance `s` from its start.
 ///
@@ -143,12 +143,13 @@ impl Hump {
             Hump::Circular { height, length } => {
                 positive(item, "length", length)?;
                 if height > 0.5 * length {
-                    return Err(Error::BadValue {
+                    return Err(BadValue {
                         item: item(),
                         field: "height",
                         expected: "must not exceed half the length (a half circle)",
                         value: height,
-                    });
+                    }
+                    .into());
                 }
             }
             Hump::Rounded { length, .. }
@@ -396,28 +397,31 @@ impl RandomRoad {
         positive(item, "max_freq_cpm", self.max_freq_cpm)?;
         finite(item, "waviness", self.waviness)?;
         if self.min_freq_cpm >= self.max_freq_cpm {
-            return Err(Error::BadValue {
+            return Err(BadValue {
                 item: item(),
                 field: "min_freq_cpm",
                 expected: "must be below max_freq_cpm",
                 value: self.min_freq_cpm,
-            });
+            }
+            .into());
         }
         if self.max_freq_cpm * self.spacing >= 0.5 {
-            return Err(Error::BadValue {
+            return Err(BadValue {
                 item: item(),
                 field: "spacing",
                 expected: "must be below 1/(2 max_freq_cpm)",
                 value: self.spacing,
-            });
+            }
+            .into());
         }
         if self.length / self.spacing > (1u64 << 26) as f64 {
-            return Err(Error::BadValue {
+            return Err(BadValue {
                 item: item(),
                 field: "length",
                 expected: "gives more than 2^26 samples at this spacing",
                 value: self.length,
-            });
+            }
+            .into());
         }
         Ok(())
     }
@@ -493,12 +497,13 @@ impl SampledProfile {
     pub fn validate(&self) -> Result<()> {
         positive(|| "sampled profile".into(), "spacing", self.spacing)?;
         if self.heights.len() < 2 || self.slopes.len() != self.heights.len() {
-            return Err(Error::BadValue {
+            return Err(BadValue {
                 item: "sampled profile".into(),
                 field: "slopes",
                 expected: "must have as many samples as heights (at least 2)",
                 value: self.slopes.len() as f64,
-            });
+            }
+            .into());
         }
         Ok(())
     }

@@ -8,7 +8,7 @@ use wbv_mdof::{
     SliderAxis,
 };
 
-use crate::error::{Error, Result, finite, non_negative, positive};
+use crate::error::{BadValue, Error, Result, finite, non_negative, positive};
 
 /// Name of the sprung body (DoFs `body.z`, `body.pitch`).
 pub const BODY: &str = "body";
@@ -197,17 +197,7 @@ impl Vehicle {
     /// # Errors
     /// [`Error::Json`] for malformed text, else as [`Vehicle::validate`].
     pub fn from_json(text: &str) -> Result<Vehicle> {
-        let v: Vehicle = serde_json::from_str(text).map_err(|e| Error::Json {
-            line: e.line(),
-            column: e.column(),
-            message: {
-                let m = e.to_string();
-                match m.rfind(" at line ") {
-                    Some(i) => m[..i].to_owned(),
-                    None => m,
-                }
-            },
-        })?;
+        let v: Vehicle = serde_json::from_str(text).map_err(|e| Error::Json((&e).into()))?;
         v.validate()?;
         Ok(v)
     }
@@ -239,12 +229,13 @@ impl Vehicle {
             non_negative(|| format!("{name} tyre"), "c", a.tyre.c)?;
         }
         if self.front_axle.x <= self.rear_axle.x {
-            return Err(Error::BadValue {
+            return Err(BadValue {
                 item: "front_axle".into(),
                 field: "x",
                 expected: "must be ahead of (greater than) the rear axle x",
                 value: self.front_axle.x,
-            });
+            }
+            .into());
         }
         for (i, s) in self.seats.iter().enumerate() {
             if self.seats[..i].iter().any(|o| o.name == s.name) {

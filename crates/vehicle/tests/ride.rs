@@ -256,7 +256,7 @@ fn sweep_reports_progress_and_keeps_speed_order() {
     ] {
         assert!(json.contains(key), "{json}");
     }
-    assert!(matches!(ride.run(-5.0), Err(Error::BadValue { .. })));
+    assert!(matches!(ride.run(-5.0), Err(Error::BadValue(_))));
 }
 
 /// The model is linear and ISO 8608 classes one step apart, with the same
