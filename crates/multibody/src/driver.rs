@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use wbv_solver::BaseSeries;
-use wbv_vehicle::{FRONT_ROAD, REAR_ROAD, Road, Vehicle};
+use wbv_vehicle::{BadValue, FRONT_ROAD, REAR_ROAD, Road, Vehicle};
 
 use crate::error::{Error, Result, finite, positive};
 use crate::excitation::{BaseMotion, BaseState, Excitation, RoadDrive};
@@ -224,15 +224,7 @@ impl DriverRun {
 }
 
 fn json_error(e: &serde_json::Error) -> Error {
-    let m = e.to_string();
-    Error::Json {
-        line: e.line(),
-        column: e.column(),
-        message: match m.rfind(" at line ") {
-            Some(i) => m[..i].to_owned(),
-            None => m,
-        },
-    }
+    Error::Json(e.into())
 }
 
 fn merge(target: &mut Value, patch: &Value) {
@@ -323,12 +315,13 @@ impl Driver {
                 ("gyration_fraction", s.gyration_fraction),
             ] {
                 if !(f.is_finite() && f > 0.0 && f < 1.0) {
-                    return Err(Error::BadValue {
+                    return Err(BadValue {
                         item: item(),
                         field,
                         expected: "must be between 0 and 1",
                         value: f,
-                    });
+                    }
+                    .into());
                 }
             }
         }
@@ -356,12 +349,13 @@ impl Driver {
         let knee = self.geometry().knee;
         let drop = self.ankle_z() - knee[1];
         if drop.abs() >= self.segments.lower_leg.length {
-            return Err(Error::BadValue {
+            return Err(BadValue {
                 item: "posture".into(),
                 field: "ankle_above_floor",
                 expected: "must leave the ankle within a lower-leg length of the knee",
                 value: p.ankle_above_floor,
-            });
+            }
+            .into());
         }
         Ok(())
     }

@@ -1,5 +1,7 @@
 //! The one error type of `wbv-multibody`.
 
+use wbv_vehicle::{BadValue, JsonFault};
+
 /// What can be wrong with a multibody model, a driver description or a run.
 ///
 /// Every variant names the offending item, the field and the value.
@@ -7,27 +9,11 @@
 #[non_exhaustive]
 pub enum Error {
     /// The JSON text is not a valid description.
-    #[error("JSON, line {line} column {column}: {message}")]
-    Json {
-        /// Line of the fault (1-based).
-        line: usize,
-        /// Column of the fault (1-based).
-        column: usize,
-        /// What the reader found wrong.
-        message: String,
-    },
+    #[error("JSON, {0}")]
+    Json(JsonFault),
     /// A numeric field is out of its physical range.
-    #[error("{item}: `{field}` {expected}, got {value}")]
-    BadValue {
-        /// The item, e.g. "body `thorax`".
-        item: String,
-        /// The field, e.g. "mass".
-        field: &'static str,
-        /// What it must be.
-        expected: &'static str,
-        /// The value given.
-        value: f64,
-    },
+    #[error(transparent)]
+    BadValue(#[from] BadValue),
     /// A name is used twice, or refers to nothing.
     #[error("{item}: {message}")]
     BadName {
@@ -97,16 +83,14 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 pub(crate) fn positive(item: impl Fn() -> String, field: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::BadValue {
-            item: item(),
-            field,
-            expected: "must be positive and finite",
-            value,
-        })
-    }
+    BadValue::check(
+        item,
+        field,
+        value,
+        value > 0.0,
+        "must be positive and finite",
+    )?;
+    Ok(())
 }
 
 pub(crate) fn non_negative(
@@ -114,27 +98,17 @@ pub(crate) fn non_negative(
     field: &'static str,
     value: f64,
 ) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::BadValue {
-            item: item(),
-            field,
-            expected: "must be non-negative and finite",
-            value,
-        })
-    }
+    BadValue::check(
+        item,
+        field,
+        value,
+        value >= 0.0,
+        "must be non-negative and finite",
+    )?;
+    Ok(())
 }
 
 pub(crate) fn finite(item: impl Fn() -> String, field: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(Error::BadValue {
-            item: item(),
-            field,
-            expected: "must be finite",
-            value,
-        })
-    }
+    BadValue::check(item, field, value, true, "must be finite")?;
+    Ok(())
 }

@@ -19,6 +19,7 @@
 //! refreshed when the iteration slows.
 
 use nalgebra::{DMatrix, DVector, Dyn, LU};
+use wbv_vehicle::BadValue;
 
 use crate::error::{Error, Result, positive};
 use crate::excitation::Excitation;
@@ -62,12 +63,13 @@ impl GeneralizedAlpha {
     fn validate(&self) -> Result<()> {
         positive(|| "integrator".into(), "step_s", self.step_s)?;
         if !(0.0..=1.0).contains(&self.rho_inf) {
-            return Err(Error::BadValue {
+            return Err(BadValue {
                 item: "integrator".into(),
                 field: "rho_inf",
                 expected: "must be between 0 and 1",
                 value: self.rho_inf,
-            });
+            }
+            .into());
         }
         Ok(())
     }
@@ -491,12 +493,13 @@ pub fn simulate(
     positive(|| "run".into(), "sample_rate_hz", sample_rate_hz)?;
     let samples = (duration_s * sample_rate_hz).round() + 1.0;
     if samples > 1e8 {
-        return Err(Error::BadValue {
+        return Err(BadValue {
             item: "run".into(),
             field: "duration_s",
             expected: "times the sample rate must stay below 1e8 samples",
             value: duration_s,
-        });
+        }
+        .into());
     }
     let samples = samples as usize;
     let dt = 1.0 / sample_rate_hz;

@@ -7,6 +7,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use nalgebra::{DMatrix, DVector};
+use wbv_vehicle::BadValue;
 
 use crate::error::{Error, Result, finite, non_negative, positive};
 use crate::excitation::{BaseState, Excitation};
@@ -737,12 +738,13 @@ impl Mechanism {
         for j in &self.joints {
             let gap = phi[j.row].hypot(phi[j.row + 1]);
             if gap > CLOSURE_TOLERANCE || !gap.is_finite() {
-                return Err(Error::BadValue {
+                return Err(BadValue {
                     item: format!("joint `{}`", j.name),
                     field: "marker positions",
                     expected: "must coincide in the assembled pose (gap within 1e-9 m)",
                     value: gap,
-                });
+                }
+                .into());
             }
         }
         Ok(())
