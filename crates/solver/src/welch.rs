@@ -273,29 +273,22 @@ mod tests {
     #[test]
     fn bad_options_are_reported() {
         let x = vec![0.0; 100];
+        // The option the estimate refuses, if it refuses one.
+        let refused = |opts: &WelchOptions| match welch_transfer(&x, &x, 10.0, opts) {
+            Err(Error::BadOption { option, .. }) => Some(option),
+            _ => None,
+        };
         let opts = WelchOptions {
             segment_len: 200,
             ..WelchOptions::default()
         };
-        assert!(matches!(
-            welch_transfer(&x, &x, 10.0, &opts),
-            Err(Error::BadOption {
-                option: "segment_len",
-                ..
-            })
-        ));
+        assert_eq!(refused(&opts), Some("segment_len"));
         let opts = WelchOptions {
             segment_len: 50,
             overlap: 1.0,
             ..WelchOptions::default()
         };
-        assert!(matches!(
-            welch_transfer(&x, &x, 10.0, &opts),
-            Err(Error::BadOption {
-                option: "overlap",
-                ..
-            })
-        ));
+        assert_eq!(refused(&opts), Some("overlap"));
         assert!(matches!(
             welch_transfer(&x, &x[..99], 10.0, &opts),
             Err(Error::SeriesLength { .. })

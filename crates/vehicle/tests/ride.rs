@@ -382,3 +382,19 @@ fn bad_ride_settings_are_errors() {
             .contains("seat `x`")
     );
 }
+
+/// The two shared faults keep their words: the JSON fault names the text and
+/// its position once, the out-of-range fault the item, field, rule and value.
+#[test]
+fn fault_messages_name_the_text_or_the_item_and_field() {
+    let m = Vehicle::from_json("{\n  \"name\": 3\n}")
+        .unwrap_err()
+        .to_string();
+    assert!(m.starts_with("vehicle JSON, line 2 column "), "{m}");
+    assert!(!m.contains(" at line "), "{m}");
+    let ride = Ride::new(bus(), Road::Flat).prepare().unwrap();
+    assert_eq!(
+        ride.run(-5.0).unwrap_err().to_string(),
+        "ride: `speed_kmh` must be positive and finite, got -5"
+    );
+}
