@@ -238,6 +238,21 @@ pub fn evaluate(
     }
 }
 
+/// |FRF| versus frequency (Hz) of the model `name` over `band`: the figure of
+/// `frf`, on which `peak` marks its peak.
+fn frf_chart(name: &str, band: &Band, freqs: &[f64], values: &[solver::Complex<f64>]) -> Chart {
+    let (title, y) = kind_label(band);
+    let mut chart = Chart::new(&format!("{title}: {name}"), "frequency (Hz)", y);
+    let pts = freqs
+        .iter()
+        .zip(values)
+        .map(|(f, v)| (*f, v.norm()))
+        .collect();
+    chart.series.push(Series::line(name.to_owned(), pts));
+    chart.y_from_zero = true;
+    chart
+}
+
 fn kind_label(band: &Band) -> (String, &'static str) {
     match band.kind {
         FrfKind::Transmissibility => (
@@ -327,16 +342,7 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
     pb.finish_and_clear();
     let (js, table) = frf_table(&freqs, &values);
     if let Some(p) = &a.plot {
-        let (title, y) = kind_label(&a.band);
-        let mut chart = Chart::new(&format!("{title}: {}", model.name), "frequency (Hz)", y);
-        let pts = freqs
-            .iter()
-            .zip(&values)
-            .map(|(f, v)| (*f, v.norm()))
-            .collect();
-        chart.series.push(Series::line(model.name.clone(), pts));
-        chart.y_from_zero = true;
-        chart.save(p)?;
+        frf_chart(&model.name, &a.band, &freqs, &values).save(p)?;
     }
     emit(a.common.format, &js, &table)
 }
@@ -424,14 +430,7 @@ pub fn peak(a: &PeakArgs) -> Result<()> {
         ]);
     }
     if let Some(p) = &a.plot {
-        let (title, y) = kind_label(&a.band);
-        let mut chart = Chart::new(&format!("{title}: {}", model.name), "frequency (Hz)", y);
-        let pts = freqs
-            .iter()
-            .zip(&values)
-            .map(|(f, v)| (*f, v.norm()))
-            .collect();
-        chart.series.push(Series::line(model.name.clone(), pts));
+        let mut chart = frf_chart(&model.name, &a.band, &freqs, &values);
         chart.series.push(
             Series::line(
                 format!("peak {:.3} at {:.2} Hz", peak.magnitude, peak.frequency_hz),
@@ -439,7 +438,6 @@ pub fn peak(a: &PeakArgs) -> Result<()> {
             )
             .with_markers(),
         );
-        chart.y_from_zero = true;
         chart.save(p)?;
     }
     emit(a.common.format, &js, &table)

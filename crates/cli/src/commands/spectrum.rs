@@ -27,10 +27,16 @@ pub fn spectrum(a: &SpectrumArgs) -> Result<()> {
         Some(w) => Some(iso2631::weighted(&sig.values, fs, w).map_err(|e| anyhow!("{file}: {e}"))?),
         None => None,
     };
-    let name = w.map(|w| w.name()).unwrap_or("");
+    let record = Record {
+        file: &file,
+        fs,
+        x: &sig.values,
+        weighted: weighted.as_deref(),
+        name: w.map(|w| w.name()).unwrap_or(""),
+    };
     let (table, chart) = match a.bands {
-        BandsArg::ThirdOctave => bands(a, &file, fs, &sig.values, weighted.as_deref(), name)?,
-        BandsArg::Psd => psd(a, &file, fs, &sig.values, weighted.as_deref(), name)?,
+        BandsArg::ThirdOctave => bands(a, &record)?,
+        BandsArg::Psd => psd(a, &record)?,
     };
     if let Some(p) = &a.plot {
         chart.save(p)?;
@@ -39,14 +45,22 @@ pub fn spectrum(a: &SpectrumArgs) -> Result<()> {
     emit(a.common.format, &js, &table)
 }
 
-fn bands(
-    a: &SpectrumArgs,
-    file: &str,
+/// The record a spectrum is taken of.
+struct Record<'a> {
+    /// Its file, for messages and the chart title.
+    file: &'a str,
+    /// Sampling rate (Hz).
     fs: f64,
-    x: &[f64],
-    weighted: Option<&[f64]>,
-    name: &str,
-) -> Result<(Table, Chart)> {
+    /// The values (m/s²).
+    x: &'a [f64],
+    /// The weighted values (m/s²), with `--weighting`.
+    weighted: Option<&'a [f64]>,
+    /// Name of the weighting, empty without one.
+    name: &'a str,
+}
+
+fn bands(a: &SpectrumArgs, r: &Record) -> Result<(Table, Chart)> {
+    let file = r.file;
     let bands = iso2631::third_octave_bands(a.from, a.to)
         .map_err(|e| anyhow!("--from {} --to {}: {e}", a.from, a.to))?;
     let explain = |e: IsoError| match e {
@@ -58,13 +72,13 @@ fn bands(
         }
         e => anyhow!("{file}: {e}"),
     };
-    let rms = iso2631::band_rms(x, fs, &bands).map_err(explain)?;
-    let w_rms = match weighted {
-        Some(y) => Some(iso2631::band_rms(y, fs, &bands).map_err(explain)?),
+    let rms = iso2631::band_rms(r.x, r.fs, &bands).map_err(explain)?;
+    let w_rms = match r.weighted {
+        Some(y) => Some(iso2631::band_rms(y, r.fs, &bands).map_err(explain)?),
         None => None,
     };
     let mut cols = vec!["band_hz", "centre_hz", "lower_hz", "upper_hz", "rms"];
-    let w_col = format!("rms_{}", name.to_lowercase());
+    let w_col = format!("rms_{}", r.name.to_lowercase());
     if w_rms.is_some() {
         cols.push(&w_col);
     }
@@ -102,19 +116,12 @@ fn bands(
     if let Some(w) = &w_rms {
         chart
             .series
-            .push(Series::line(format!("{name}-weighted"), pts(w)).with_markers());
+            .push(Series::line(format!("{}-weighted", r.name), pts(w)).with_markers());
     }
     Ok((table, chart))
 }
 
-fn psd(
-    a: &SpectrumArgs,
-    file: &str,
-    fs: f64,
-    x: &[f64],
-    weighted: Option<&[f64]>,
-    name: &str,
-) -> Result<(Table, Chart)> {
+fn psd(a: &SpectrumArgs, r: &Record) -> Result<(Table, Chart)> {
     if !(a.segment_s.is_finite() && a.segment_s > 0.0) {
         bail!(
             "--segment-s {}: must be a positive duration (s)",
@@ -124,18 +131,19 @@ fn psd(
     if !(a.from.is_finite() && a.to.is_finite() && a.from >= 0.0 && a.to > a.from) {
         bail!("--from {} --to {}: need 0 <= from < to (Hz)", a.from, a.to);
     }
-    let n = (a.segment_s * fs).round() as usize;
+    let n = (a.segment_s * r.fs).round() as usize;
+    let file = r.file;
     let explain = |e: IsoError| match e {
         IsoError::RecordTooShort { .. } => anyhow!("{file}: {e} (shorten --segment-s)"),
         e => anyhow!("{file}: {e}"),
     };
-    let p = iso2631::welch_psd(x, fs, n, 0.5).map_err(explain)?;
-    let pw = match weighted {
-        Some(y) => Some(iso2631::welch_psd(y, fs, n, 0.5).map_err(explain)?),
+    let p = iso2631::welch_psd(r.x, r.fs, n, 0.5).map_err(explain)?;
+    let pw = match r.weighted {
+        Some(y) => Some(iso2631::welch_psd(y, r.fs, n, 0.5).map_err(explain)?),
         None => None,
     };
     let mut cols = vec!["frequency_hz", "psd"];
-    let w_col = format!("psd_{}", name.to_lowercase());
+    let w_col = format!("psd_{}", r.name.to_lowercase());
     if pw.is_some() {
         cols.push(&w_col);
     }
@@ -163,7 +171,7 @@ fn psd(
             "--from {} --to {}: no frequency of the {} Hz resolution falls in the band",
             a.from,
             a.to,
-            fs / n as f64
+            r.fs / n as f64
         );
     }
     let mut chart = Chart::new(
@@ -180,7 +188,7 @@ fn psd(
     if pw.is_some() {
         chart
             .series
-            .push(Series::line(format!("{name}-weighted"), w_pts));
+            .push(Series::line(format!("{}-weighted", r.name), w_pts));
     }
     Ok((table, chart))
 }

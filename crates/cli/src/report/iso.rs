@@ -300,14 +300,7 @@ fn weightings(page: &mut Page) -> Result<()> {
     );
     chart.log_x = true;
     chart.log_y = true;
-    for w in [
-        Weighting::Wk,
-        Weighting::Wd,
-        Weighting::Wf,
-        Weighting::Wc,
-        Weighting::We,
-        Weighting::Wj,
-    ] {
+    for &w in Weighting::ISO_2631_1 {
         let pts = freqs.iter().map(|&f| (f, w.magnitude(f))).collect();
         chart.series.push(Series::line(w.name(), pts));
     }
