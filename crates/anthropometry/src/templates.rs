@@ -348,56 +348,24 @@ pub fn seated_9dof(subject: &Subject, backrest: Backrest, p: &Seated9Params) -> 
     let [m_legs, m_thighs, m_pelvis, m_torso, m_head] = seated_9dof_masses(subject);
     let (sz, sx) = (p.vertical_stiffness_scale, p.horizontal_stiffness_scale);
     let half = |k: f64| 2.0 * k;
-    // (name, upper body, lower endpoint, k, axis, mass for damping)
+    // Between two segments, their halves in series.
+    let joint = |lower: f64, upper: f64| series(half(lower), half(upper));
+    // (name, upper body, lower endpoint, k, mass for damping)
+    #[rustfmt::skip]
     let z = [
         ("feet_z", "lower_legs", "floor", half(shank.axial), m_legs),
-        (
-            "knee_z",
-            "thighs",
-            "lower_legs",
-            series(half(shank.axial), half(thigh.shear)),
-            m_thighs,
-        ),
-        (
-            "hip_z",
-            "pelvis",
-            "thighs",
-            series(half(thigh.shear), half(pelvis.axial)),
-            m_pelvis,
-        ),
+        ("knee_z", "thighs", "lower_legs", joint(shank.axial, thigh.shear), m_thighs),
+        ("hip_z", "pelvis", "thighs", joint(thigh.shear, pelvis.axial), m_pelvis),
         ("seat_z", "pelvis", "seat", half(pelvis.axial), m_pelvis),
-        (
-            "lumbar_z",
-            "torso",
-            "pelvis",
-            series(half(pelvis.axial), half(torso.axial)),
-            m_torso,
-        ),
-        (
-            "neck_z",
-            "head",
-            "torso",
-            series(half(torso.axial), half(head.axial)),
-            m_head,
-        ),
+        ("lumbar_z", "torso", "pelvis", joint(pelvis.axial, torso.axial), m_torso),
+        ("neck_z", "head", "torso", joint(torso.axial, head.axial), m_head),
     ];
+    #[rustfmt::skip]
     let x = [
         ("feet_x", "lower_legs", "floor", half(shank.shear), m_legs),
         ("seat_x", "pelvis", "seat", half(pelvis.shear), m_pelvis),
-        (
-            "lumbar_x",
-            "torso",
-            "pelvis",
-            series(half(pelvis.shear), half(torso.shear)),
-            m_torso,
-        ),
-        (
-            "neck_x",
-            "head",
-            "torso",
-            series(half(torso.shear), half(head.shear)),
-            m_head,
-        ),
+        ("lumbar_x", "torso", "pelvis", joint(pelvis.shear, torso.shear), m_torso),
+        ("neck_x", "head", "torso", joint(torso.shear, head.shear), m_head),
     ];
 
     let mut model = Model::new("seated_9dof");

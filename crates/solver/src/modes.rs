@@ -222,16 +222,7 @@ mod tests {
 
     #[test]
     fn sdof_natural_frequency_matches_closed_form() {
-        let mut m = Model::new("sdof");
-        m.bodies.push(Body::new("mass", 80.0, &[Dof::Z]));
-        m.bases.push(Base::new("seat"));
-        m.elements.push(Element::spring_damper(
-            "cushion",
-            "mass",
-            "seat",
-            Coefficients { k: 8.0e4, c: 2.0e3 },
-        ));
-        let modes = modes(&m.assemble().unwrap()).unwrap();
+        let modes = modes(&crate::test_models::sdof(8.0e4, 2.0e3).assemble().unwrap()).unwrap();
         let wn = (8.0e4_f64 / 80.0).sqrt();
         // Symmetric eigen and state eigen both carry ~1e-15 relative error.
         assert!((modes.natural_frequencies_hz[0] - wn / (2.0 * PI)).abs() < 1e-12 * wn);

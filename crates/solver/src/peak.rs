@@ -295,21 +295,8 @@ pub fn sweep_percent(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_models::sdof;
     use std::f64::consts::PI;
-    use wbv_mdof::{Base, Body, Coefficients, Dof, Element};
-
-    fn sdof(k: f64, c: f64) -> Model {
-        let mut m = Model::new("sdof");
-        m.bodies.push(Body::new("mass", 80.0, &[Dof::Z]));
-        m.bases.push(Base::new("seat"));
-        m.elements.push(Element::spring_damper(
-            "cushion",
-            "mass",
-            "seat",
-            Coefficients { k, c },
-        ));
-        m
-    }
 
     /// Peak of the SDOF base-excited transmissibility: at
     /// r² = (√(1 + 8ζ²) − 1) / (4ζ²), by differentiating |T|².

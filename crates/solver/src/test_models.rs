@@ -28,3 +28,18 @@ pub(crate) fn chain(n: usize) -> System {
     }
     m.assemble().unwrap()
 }
+
+/// One 80 kg body on a seat through a cushion of stiffness `k` (N/m) and
+/// damping `c` (N·s/m).
+pub(crate) fn sdof(k: f64, c: f64) -> Model {
+    let mut m = Model::new("sdof");
+    m.bodies.push(Body::new("mass", 80.0, &[Dof::Z]));
+    m.bases.push(Base::new("seat"));
+    m.elements.push(Element::spring_damper(
+        "cushion",
+        "mass",
+        "seat",
+        Coefficients { k, c },
+    ));
+    m
+}

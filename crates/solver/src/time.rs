@@ -195,6 +195,18 @@ pub fn simulate<S: AsRef<str>>(
     simulate_with(sys, motion, dt_s, outputs, Integrator::Exact)
 }
 
+/// The time step checked and the row index of each output (as [`simulate`]
+/// names them).
+fn step_and_outputs<S: AsRef<str>>(sys: &System, dt_s: f64, outputs: &[S]) -> Result<Vec<usize>> {
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(Error::BadTimeStep { value: dt_s });
+    }
+    outputs
+        .iter()
+        .map(|o| output_index(sys, o.as_ref()))
+        .collect()
+}
+
 /// Time response of `sys` to `motion` sampled every `dt_s` seconds, reporting
 /// the absolute acceleration, velocity and displacement of each DoF in
 /// `outputs` and the force on every base.
@@ -225,13 +237,7 @@ pub fn simulate_with<S: AsRef<str>>(
     outputs: &[S],
     integrator: Integrator,
 ) -> Result<TimeHistory> {
-    if !(dt_s.is_finite() && dt_s > 0.0) {
-        return Err(Error::BadTimeStep { value: dt_s });
-    }
-    let out_idx = outputs
-        .iter()
-        .map(|o| output_index(sys, o.as_ref()))
-        .collect::<Result<Vec<_>>>()?;
+    let out_idx = step_and_outputs(sys, dt_s, outputs)?;
     let (problem, win) = Problem::new(sys, motion, dt_s, &out_idx)?;
     let len = win.end;
     let mut rec = Recorder::new(&problem, &problem.out_c, &problem.out_d, len);
@@ -369,13 +375,7 @@ impl Simulation {
         dt_s: f64,
         outputs: &[S],
     ) -> Result<Simulation> {
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(Error::BadTimeStep { value: dt_s });
-        }
-        let out_idx = outputs
-            .iter()
-            .map(|o| output_index(sys, o.as_ref()))
-            .collect::<Result<Vec<_>>>()?;
+        let out_idx = step_and_outputs(sys, dt_s, outputs)?;
         let problem = Problem::accelerated(sys, base, dt_s, &out_idx)?;
         let rec = Recorder::new(&problem, &problem.out_c, &problem.out_d, 2 * BLOCK);
         Ok(Simulation {
