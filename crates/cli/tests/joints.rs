@@ -31,6 +31,20 @@ fn ok_json(args: &[&str]) -> Value {
     serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"))
 }
 
+/// `wbv frf PATH ARGS… --from 0.5 --to 20 --step 0.5 --format json`.
+fn frf_0_5_to_20_hz(path: &std::path::Path, args: &[&str]) -> Value {
+    let grid = [
+        "--from", "0.5", "--to", "20", "--step", "0.5", "--format", "json",
+    ];
+    let all: Vec<&str> = ["frf", path.to_str().unwrap()]
+        .iter()
+        .chain(args)
+        .chain(&grid)
+        .copied()
+        .collect();
+    ok_json(&all)
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
 }
@@ -41,22 +55,7 @@ fn pin_force_per_unit_seat_acceleration_is_the_pinned_mass_times_the_transmissib
     // the pin pushes the upper mass with 20 kg × its acceleration, per unit
     // seat acceleration 20 T (kg).
     let path = fixture("models/pinned_mass.json");
-    let v = ok_json(&[
-        "frf",
-        path.to_str().unwrap(),
-        "--input",
-        "seat",
-        "--output",
-        "pin.force.z",
-        "--from",
-        "0.5",
-        "--to",
-        "20",
-        "--step",
-        "0.5",
-        "--format",
-        "json",
-    ]);
+    let v = frf_0_5_to_20_hz(&path, &["--input", "seat", "--output", "pin.force.z"]);
     let rows = v.as_array().unwrap();
     assert_eq!(rows.len(), 40);
     let (k, c, m, mu) = (4.0e4, 800.0, 80.0, 20.0);
@@ -366,22 +365,7 @@ fn wei_template_gives_the_fore_aft_response_and_the_horizontal_backrest_force() 
     let path = dir.path().join("wei.json");
     std::fs::write(&path, model).unwrap();
     let frf = |input: &str, output: &str| -> Vec<f64> {
-        let v = ok_json(&[
-            "frf",
-            path.to_str().unwrap(),
-            "--input",
-            input,
-            "--output",
-            output,
-            "--from",
-            "0.5",
-            "--to",
-            "20",
-            "--step",
-            "0.5",
-            "--format",
-            "json",
-        ]);
+        let v = frf_0_5_to_20_hz(&path, &["--input", input, "--output", output]);
         v.as_array()
             .unwrap()
             .iter()
@@ -413,22 +397,7 @@ fn bodies_held_fore_aft_by_sliders_make_up_the_seats_fore_aft_apparent_mass() {
         .iter()
         .map(|b| b["mass"].as_f64().unwrap())
         .sum();
-    let v = ok_json(&[
-        "frf",
-        path.to_str().unwrap(),
-        "--input",
-        "seat.x",
-        "--kind",
-        "apparent-mass",
-        "--from",
-        "0.5",
-        "--to",
-        "20",
-        "--step",
-        "0.5",
-        "--format",
-        "json",
-    ]);
+    let v = frf_0_5_to_20_hz(&path, &["--input", "seat.x", "--kind", "apparent-mass"]);
     let rows = v.as_array().unwrap();
     assert_eq!(rows.len(), 40);
     for r in rows {

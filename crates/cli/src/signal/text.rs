@@ -47,17 +47,9 @@ pub(super) struct Prepass {
 impl Prepass {
     /// Counts the lines and reads the first field of the last one (see
     /// [`Counter`]).
-    pub(super) fn count(mut input: impl BufRead) -> Result<Prepass> {
+    pub(super) fn count(input: impl BufRead) -> Result<Prepass> {
         let mut counter = Counter::default();
-        loop {
-            let buf = input.fill_buf().map_err(|e| anyhow!("cannot read: {e}"))?;
-            if buf.is_empty() {
-                break;
-            }
-            counter.feed(buf);
-            let n = buf.len();
-            input.consume(n);
-        }
+        counter.feed_all(input)?;
         Ok(counter.finish())
     }
 
@@ -99,15 +91,8 @@ impl Prepass {
                     lineno: 1,
                     ..Counter::default()
                 };
-                loop {
-                    let buf = input.fill_buf().map_err(|e| anyhow!("cannot read: {e}"))?;
-                    if buf.is_empty() {
-                        return Ok(Some(counter));
-                    }
-                    counter.feed(buf);
-                    let n = buf.len();
-                    input.consume(n);
-                }
+                counter.feed_all(input)?;
+                Ok(Some(counter))
             });
             let mut first = Counter::default();
             let mut input = BufReader::with_capacity(1 << 20, file);
@@ -225,6 +210,19 @@ struct Counter {
 }
 
 impl Counter {
+    /// Every byte of `input`, buffer by buffer.
+    fn feed_all(&mut self, mut input: impl BufRead) -> Result<()> {
+        loop {
+            let buf = input.fill_buf().map_err(|e| anyhow!("cannot read: {e}"))?;
+            if buf.is_empty() {
+                return Ok(());
+            }
+            self.feed(buf);
+            let n = buf.len();
+            input.consume(n);
+        }
+    }
+
     fn feed(&mut self, buf: &[u8]) {
         // The line begun in an earlier buffer, up to its end here.
         let mut start = 0;

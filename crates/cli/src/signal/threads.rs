@@ -83,16 +83,14 @@ impl Threads {
             done: false,
         };
         let shared = Arc::new((Mutex::new(source), Condvar::new()));
-        let mut receivers = Vec::new();
-        for me in 0..2 {
+        let blocks = [0, 1].map(|me| {
             let (to, from) = sync_channel::<Block>(1);
             let (rows, shared) = (rows.clone(), Arc::clone(&shared));
             std::thread::spawn(move || read_and_parse(me, &shared, rows, columns, &to));
-            receivers.push(from);
-        }
-        let [a, b]: [Receiver<Block>; 2] = receivers.try_into().unwrap_or_else(|_| unreachable!());
+            from
+        });
         Threads {
-            blocks: [a, b],
+            blocks,
             next: 0,
             current: Parsed::default(),
             taken: 0,
