@@ -19,6 +19,7 @@ use wbv_mdof::System;
 use crate::state::C64;
 
 mod continuant;
+mod rational;
 
 pub(crate) use continuant::Chain;
 

@@ -53,7 +53,11 @@ const PARALLEL_MIN_WORK: usize = 100_000;
 ///   **continuants**: one division-free recurrence per frequency,
 ///   componentwise backward stable, no decomposition. The modal sum would
 ///   cancel deeply in a long chain's roll-off and lose digits to a stiff
-///   link.
+///   link. For a displacement of a chain of at most six bodies (the 4-DoF
+///   seated models) the continuants are first expanded once into one
+///   rational function of `iω`, a third of their work per frequency; a
+///   first-order bound of its rounding error is checked at each frequency,
+///   and where it exceeds 1e-11 of the value the continuants give it.
 /// - Every other system is **diagonalized** once, `A = V Λ V⁻¹` (faer's eigen
 ///   solver on the mass-normalized, balanced state matrix), and each response
 ///   is a **modal sum** of `2n` terms `residue / (iω − λ)`, one real
@@ -436,7 +440,14 @@ impl FrequencyResponse {
             }
             Quantity::ApparentMass | Quantity::Impedance => (kb.clone(), cb.clone()),
         };
-        self.band.chain(&kb, &cb, &p, &q)
+        let chain = self.band.chain(&kb, &cb, &p, &q)?;
+        // The base force is subtracted from the base's own stiffness at low
+        // frequency, which would magnify the rational function's accepted
+        // error; displacements take it.
+        Some(match quantity {
+            Quantity::Displacement { .. } => chain.expanded(),
+            Quantity::ApparentMass | Quantity::Impedance => chain,
+        })
     }
 
     fn evaluate(
@@ -499,16 +510,7 @@ impl FrequencyResponse {
                 let (f, limit) = (freqs_hz, CANCELLATION_LIMIT);
                 terms.evaluate(f, 2.0 * PI, *eps_cond, limit, values, &mut trust);
             }
-            Route::Chain(chain) => {
-                let omegas: Vec<f64> = freqs_hz.iter().map(|f| 2.0 * PI * f).collect();
-                let mut ok = vec![false; freqs_hz.len()];
-                self.band.solve_chain(chain, &omegas, values, &mut ok);
-                for (t, ok) in trust.iter_mut().zip(ok) {
-                    if ok {
-                        *t = Trust::Value;
-                    }
-                }
-            }
+            Route::Chain(chain) => self.band.solve_chain(chain, freqs_hz, values, &mut trust),
             Route::Direct => {}
         }
         let displacement = matches!(job.quantity, Quantity::Displacement { .. });
@@ -766,12 +768,11 @@ mod tests {
                     reference: None,
                 };
                 let chain = frf.chain(0, &quantity).unwrap();
-                let omegas: Vec<f64> = freqs.iter().map(|f| 2.0 * PI * f).collect();
-                let mut out = vec![C64::new(0.0, 0.0); omegas.len()];
-                let mut ok = vec![false; omegas.len()];
-                frf.band.solve_chain(&chain, &omegas, &mut out, &mut ok);
-                let taken = ok.iter().filter(|&&ok| ok).count();
-                assert!(taken > 20 && taken < omegas.len() - 20, "{taken} taken");
+                let mut out = vec![C64::new(0.0, 0.0); freqs.len()];
+                let mut ok = vec![Trust::Cancelled; freqs.len()];
+                frf.band.solve_chain(&chain, &freqs, &mut out, &mut ok);
+                let taken = ok.iter().filter(|&&ok| ok == Trust::Value).count();
+                assert!(taken > 20 && taken < freqs.len() - 20, "{taken} taken");
             }
         }
     }

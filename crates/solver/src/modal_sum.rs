@@ -119,12 +119,13 @@ pub(crate) struct ModalTerms {
     arch: pulp::Arch,
 }
 
-/// How far the modal sum at one frequency can be trusted.
+/// How far a kernel's value at one frequency can be trusted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Trust {
-    /// The sum, trusted to the cancellation limit.
+    /// The value, trusted to the kernel's limit.
     Value,
-    /// The terms cancel beyond double precision: solve directly.
+    /// The modal terms cancel beyond double precision, or the continuants
+    /// left their range: solve directly.
     Cancelled,
     /// `iω` lies on an eigenvalue (zero damping).
     Resonance,

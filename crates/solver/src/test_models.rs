@@ -1,6 +1,9 @@
 //! Models shared by the crate's unit tests.
 
+use nalgebra::{DMatrix, DVector};
 use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model, System};
+
+use crate::state::C64;
 
 /// A chain of `n` bodies on a seat (half-bandwidth 1): body `c{i}` of mass
 /// `2 + i mod 3` kg, joined to the one below by `k = 1e4 (1 + 0.3 i)` N/m and
@@ -42,4 +45,23 @@ pub(crate) fn sdof(k: f64, c: f64) -> Model {
         Coefficients { k, c },
     ));
     m
+}
+
+/// `(K − ω² M + iω C)⁻¹ (Kb + iω Cb)` for the first base by nalgebra's
+/// dense LU (the band plays no part).
+pub(crate) fn dense(sys: &System, w: f64) -> DVector<C64> {
+    let n = sys.n_dofs();
+    let d = DMatrix::from_fn(n, n, |i, j| {
+        C64::new(
+            sys.stiffness()[(i, j)] - w * w * sys.mass()[(i, j)],
+            w * sys.damping()[(i, j)],
+        )
+    });
+    let f = DVector::from_fn(n, |i, _| {
+        C64::new(
+            sys.input_stiffness()[(i, 0)],
+            w * sys.input_damping()[(i, 0)],
+        )
+    });
+    d.lu().solve(&f).unwrap()
 }

@@ -40,6 +40,7 @@
 //! one-frequency elimination, whose verdict stands.
 
 use super::BandSystem;
+use super::rational::Rational;
 
 /// Rows between two range checks of the recurrence state.
 const CHECK_EVERY: usize = 8;
@@ -54,15 +55,15 @@ const RANGE: f64 = 5.282_945_311_356_653e269; // 2⁸⁹⁶
 /// last): the diagonal `(K, M, C)`, the coupling to the row before
 /// (zero for the first row) and the weight `p + iω q`.
 #[derive(Clone, Copy, Debug, Default)]
-struct Row {
-    dk: f64,
-    dm: f64,
-    dc: f64,
-    bk: f64,
-    bm: f64,
-    bc: f64,
-    p: f64,
-    q: f64,
+pub(super) struct Row {
+    pub(super) dk: f64,
+    pub(super) dm: f64,
+    pub(super) dc: f64,
+    pub(super) bk: f64,
+    pub(super) bm: f64,
+    pub(super) bc: f64,
+    pub(super) p: f64,
+    pub(super) q: f64,
     /// `−β²` of a coupling without mass, `(bc² ω² − bk²) − iω 2 bk bc`:
     /// `−bk²` and `−2 bk bc` (`bc²` is `bc · bc`).
     neg_bk2: f64,
@@ -86,6 +87,8 @@ pub(crate) struct Chain {
     /// Whether any coupling has mass (`M` off the diagonal), which takes
     /// the general step.
     coupling_mass: bool,
+    /// The continuants as one rational function ([`Chain::expanded`]).
+    pub(super) rational: Option<Rational>,
 }
 
 /// What [`Chain::trusts`] needs of the scaled rows: the largest diagonal
@@ -116,6 +119,15 @@ fn pow2(e: i32) -> f64 {
 }
 
 impl Chain {
+    /// The chain with its continuants expanded into a rational function
+    /// where it is short enough (see [`super::rational`]): the
+    /// frequencies its rounding bound accepts take its value, the others
+    /// the continuants'.
+    pub(crate) fn expanded(mut self) -> Chain {
+        self.rational = Rational::new(&self.rows, self.fk, self.fc);
+        self
+    }
+
     /// The lanes whose frequency `ω` (`w2 = ω²`) keeps every row in the
     /// trusted range (a chain of one body needs only its diagonal there).
     #[inline(always)]
@@ -253,40 +265,44 @@ impl BandSystem {
             fc,
             bounds,
             coupling_mass,
+            rational: None,
         })
     }
 
-    /// The continuant readout at the frequencies `omegas`: `out[l]` for
-    /// `omegas[l]` (`out` and `ok` at least as long), and `ok[l]` false
-    /// where the lane failed (its range was exceeded, or the value is not
-    /// finite: an undamped resonance), and where `omegas[l]` leaves the
-    /// trusted range ([`Chain::trusts`]); each lane's verdict depends on
-    /// its own frequency only.
+    /// The continuant readout at the frequencies `freqs` (Hz): `out[l]`
+    /// for `freqs[l]` (`out` and `ok` at least as long), and `ok[l]`
+    /// [`Trust::Value`], or [`Trust::Cancelled`] where the lane failed (its
+    /// range was exceeded, or the value is not finite: an undamped
+    /// resonance) and where `freqs[l]` leaves the trusted range
+    /// ([`Chain::trusts`]); each lane's verdict depends on its own
+    /// frequency only. A chain with a rational function takes its value
+    /// where its bound accepts it.
     pub(crate) fn solve_chain(
         &self,
         chain: &Chain,
-        omegas: &[f64],
+        freqs: &[f64],
         out: &mut [C64],
-        ok: &mut [bool],
+        ok: &mut [Trust],
     ) {
-        let len = omegas.len();
+        let len = freqs.len();
         self.arch.dispatch(ChainSolve {
             chain,
-            omegas,
+            freqs,
             out: &mut out[..len],
             ok: &mut ok[..len],
         });
     }
 }
 
+use crate::modal_sum::Trust;
 use crate::state::C64;
 
 /// [`BandSystem::solve_chain`] as a [`pulp::WithSimd`] operation.
 pub(super) struct ChainSolve<'a> {
     pub(super) chain: &'a Chain,
-    pub(super) omegas: &'a [f64],
+    pub(super) freqs: &'a [f64],
     pub(super) out: &'a mut [C64],
-    pub(super) ok: &'a mut [bool],
+    pub(super) ok: &'a mut [Trust],
 }
 
 impl pulp::WithSimd for ChainSolve<'_> {
@@ -296,14 +312,14 @@ impl pulp::WithSimd for ChainSolve<'_> {
     fn with_simd<S: pulp::Simd>(self, simd: S) {
         let ChainSolve {
             chain,
-            omegas,
+            freqs,
             out,
             ok,
         } = self;
         if chain.coupling_mass {
-            solve::<S, true>(simd, chain, omegas, out, ok);
+            solve::<S, true>(simd, chain, freqs, out, ok);
         } else {
-            solve::<S, false>(simd, chain, omegas, out, ok);
+            solve::<S, false>(simd, chain, freqs, out, ok);
         }
     }
 }
@@ -314,9 +330,9 @@ impl pulp::WithSimd for ChainSolve<'_> {
 fn solve<S: pulp::Simd, const MASS: bool>(
     simd: S,
     chain: &Chain,
-    omegas: &[f64],
+    freqs: &[f64],
     out: &mut [C64],
-    ok: &mut [bool],
+    ok: &mut [Trust],
 ) {
     let lanes = S::F64_LANES;
     // `S` stays zero until the first row read.
@@ -325,13 +341,17 @@ fn solve<S: pulp::Simd, const MASS: bool>(
         .iter()
         .position(|r| r.reads)
         .unwrap_or(chain.rows.len());
+    if let Some(rational) = &chain.rational {
+        rational.solve::<S, MASS>(simd, chain, first_read, freqs, out, ok);
+        return;
+    }
     // Two vectors of frequencies in flight, then what is left one vector at
     // a time (the last one padded with its last frequency).
     let pair = 2 * lanes;
     let mut at = 0;
-    while at + pair <= omegas.len() {
-        let w0 = simd.partial_load_f64s(&omegas[at..at + lanes]);
-        let w1 = simd.partial_load_f64s(&omegas[at + lanes..at + pair]);
+    while at + pair <= freqs.len() {
+        let w0 = omegas(simd, &freqs[at..at + lanes]);
+        let w1 = omegas(simd, &freqs[at + lanes..at + pair]);
         let (mut s0, mut s1) = (Lane::new(simd, w0), Lane::new(simd, w1));
         for (k, row) in chain.rows.iter().enumerate() {
             let live = k >= first_read;
@@ -346,21 +366,53 @@ fn solve<S: pulp::Simd, const MASS: bool>(
         s1.finish(simd, chain, &mut out[at + lanes..], &mut ok[at + lanes..]);
         at += pair;
     }
-    while at < omegas.len() {
-        let end = (at + lanes).min(omegas.len());
-        let mut w = [0.0; 16];
-        w[..end - at].copy_from_slice(&omegas[at..end]);
-        w[end - at..lanes].fill(omegas[end - 1]);
-        let mut s0 = Lane::new(simd, simd.partial_load_f64s(&w[..lanes]));
-        for (k, row) in chain.rows.iter().enumerate() {
-            s0.step::<MASS>(simd, row, k >= first_read);
-            if k % CHECK_EVERY == CHECK_EVERY - 1 {
-                s0.rescale(simd);
-            }
-        }
-        s0.finish(simd, chain, &mut out[at..end], &mut ok[at..end]);
+    while at < freqs.len() {
+        let end = (at + lanes).min(freqs.len());
+        let w = omegas(simd, &freqs[at..end]);
+        continuants::<S, MASS>(
+            simd,
+            chain,
+            first_read,
+            w,
+            &mut out[at..end],
+            &mut ok[at..end],
+        );
         at = end;
     }
+}
+
+/// The angular frequencies `2π f` of `f` (at most one vector; a short one
+/// padded with its last).
+#[inline(always)]
+pub(super) fn omegas<S: pulp::Simd>(simd: S, f: &[f64]) -> S::f64s {
+    let f = if f.len() == S::F64_LANES {
+        S::as_simd_f64s(f).0[0]
+    } else {
+        let mut v = [f[f.len() - 1]; 16];
+        v[..f.len()].copy_from_slice(f);
+        simd.partial_load_f64s(&v[..S::F64_LANES])
+    };
+    simd.mul_f64s(f, simd.splat_f64s(2.0 * std::f64::consts::PI))
+}
+
+/// The continuants of one vector of frequencies `w` into `out` and `ok`.
+#[inline(always)]
+pub(super) fn continuants<S: pulp::Simd, const MASS: bool>(
+    simd: S,
+    chain: &Chain,
+    first_read: usize,
+    w: S::f64s,
+    out: &mut [C64],
+    ok: &mut [Trust],
+) {
+    let mut s0 = Lane::new(simd, w);
+    for (k, row) in chain.rows.iter().enumerate() {
+        s0.step::<MASS>(simd, row, k >= first_read);
+        if k % CHECK_EVERY == CHECK_EVERY - 1 {
+            s0.rescale(simd);
+        }
+    }
+    s0.finish(simd, chain, out, ok);
 }
 
 /// The recurrence state of one vector of frequencies after row `k`:
@@ -461,7 +513,7 @@ impl<S: pulp::Simd> Lane<S> {
     /// `f Sₙ₋₁ / θₙ₋₁` into `out`, the lane verdicts into `ok` (as many
     /// lanes as `out` holds, at most one vector).
     #[inline(always)]
-    fn finish(mut self, simd: S, chain: &Chain, out: &mut [C64], ok: &mut [bool]) {
+    fn finish(mut self, simd: S, chain: &Chain, out: &mut [C64], ok: &mut [Trust]) {
         self.rescale(simd);
         let splat = |v: f64| simd.splat_f64s(v);
         // θₙ₋₁ and S by the power of two that brings θₙ₋₁ alone into
@@ -486,17 +538,42 @@ impl<S: pulp::Simd> Lane<S> {
         // on it).
         let trusted = chain.trusts(simd, self.w, self.w2);
         let good = simd.and_m64s(simd.and_m64s(self.good, finite), trusted);
-        let good = simd.select_f64s(good, splat(1.0), splat(0.0));
-        let (mut re, mut im, mut flag) = ([0.0; 16], [0.0; 16], [0.0; 16]);
-        let lanes = S::F64_LANES;
-        simd.partial_store_f64s(&mut re[..lanes], yr);
-        simd.partial_store_f64s(&mut im[..lanes], yi);
-        simd.partial_store_f64s(&mut flag[..lanes], good);
-        let len = out.len().min(lanes);
-        for l in 0..len {
-            out[l] = C64::new(re[l], im[l]);
-            ok[l] = flag[l] > 0.5;
-        }
+        store(simd, (yr, yi), good, out, ok);
+    }
+}
+
+/// The lanes of `(re, im)` into `out` and the verdicts `good` into `ok`
+/// (as many lanes as `out` holds, at most one vector).
+#[inline(always)]
+fn store<S: pulp::Simd>(
+    simd: S,
+    (yr, yi): (S::f64s, S::f64s),
+    good: S::m64s,
+    out: &mut [C64],
+    ok: &mut [Trust],
+) {
+    let (mut re, mut im) = ([0.0; 16], [0.0; 16]);
+    let lanes = S::F64_LANES;
+    simd.partial_store_f64s(&mut re[..lanes], yr);
+    simd.partial_store_f64s(&mut im[..lanes], yi);
+    for ((o, &re), &im) in out.iter_mut().zip(&re[..lanes]).zip(&im) {
+        *o = C64::new(re, im);
+    }
+    verdicts(simd, good, &mut ok[..out.len().min(lanes)]);
+}
+
+/// The lanes of `good` into `ok` (as many as it holds, at most a vector).
+#[inline(always)]
+pub(super) fn verdicts<S: pulp::Simd>(simd: S, good: S::m64s, ok: &mut [Trust]) {
+    let good = simd.select_f64s(good, simd.splat_f64s(1.0), simd.splat_f64s(0.0));
+    let mut flag = [0.0; 16];
+    simd.partial_store_f64s(&mut flag[..S::F64_LANES], good);
+    for (ok, &flag) in ok.iter_mut().zip(&flag) {
+        *ok = if flag > 0.5 {
+            Trust::Value
+        } else {
+            Trust::Cancelled
+        };
     }
 }
 
@@ -531,28 +608,9 @@ fn scale<S: pulp::Simd>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_models::chain;
-    use nalgebra::{DMatrix, DVector};
+    use crate::test_models::{chain, dense};
+    use nalgebra::DVector;
     use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model, System};
-
-    /// `(K − ω² M + iω C)⁻¹ (Kb + iω Cb)` for the first base by nalgebra's
-    /// dense LU (the band plays no part).
-    fn dense(sys: &System, w: f64) -> DVector<C64> {
-        let n = sys.n_dofs();
-        let d = DMatrix::from_fn(n, n, |i, j| {
-            C64::new(
-                sys.stiffness()[(i, j)] - w * w * sys.mass()[(i, j)],
-                w * sys.damping()[(i, j)],
-            )
-        });
-        let f = DVector::from_fn(n, |i, _| {
-            C64::new(
-                sys.input_stiffness()[(i, 0)],
-                w * sys.input_damping()[(i, 0)],
-            )
-        });
-        d.lu().solve(&f).unwrap()
-    }
 
     /// A model of bodies `names` on the bases `bases`, joined by `links`
     /// (body, body or base, stiffness, damping).
@@ -624,17 +682,19 @@ mod tests {
             .sum()
     }
 
-    fn solve_with<S: pulp::Simd>(simd: S, chain: &Chain, omegas: &[f64]) -> (Vec<C64>, Vec<bool>) {
-        let mut out = vec![C64::new(0.0, 0.0); omegas.len()];
-        let mut ok = vec![false; omegas.len()];
+    /// The readout at `freqs` (Hz) on instruction set `simd`: values, and
+    /// whether each was trusted.
+    fn solve_with<S: pulp::Simd>(simd: S, chain: &Chain, freqs: &[f64]) -> (Vec<C64>, Vec<bool>) {
+        let mut out = vec![C64::new(0.0, 0.0); freqs.len()];
+        let mut ok = vec![Trust::Cancelled; freqs.len()];
         let op = ChainSolve {
             chain,
-            omegas,
+            freqs,
             out: &mut out,
             ok: &mut ok,
         };
         pulp::WithSimd::with_simd(op, simd);
-        (out, ok)
+        (out, ok.iter().map(|&t| t == Trust::Value).collect())
     }
 
     /// Every functional the planner reads (a DoF, a relative displacement,
@@ -645,9 +705,7 @@ mod tests {
     /// vectors both used).
     #[test]
     fn chain_readout_equals_dense_lu_on_every_instruction_set() {
-        let omegas: Vec<f64> = (0..45)
-            .map(|i| 2.0 * std::f64::consts::PI * 0.7 * 1.17f64.powi(i))
-            .collect();
+        let freqs: Vec<f64> = (0..45).map(|i| 0.7 * 1.17f64.powi(i)).collect();
         let (mut passes, mut kernels) = (Vec::new(), Vec::new());
         for sys in [chain(13), top_down(), chain(1), coupled_mass()] {
             let n = sys.n_dofs();
@@ -682,20 +740,10 @@ mod tests {
                     .chain(&kb, &cb, p, q)
                     .expect("a chain driven at an end");
                 kernels.push(chain.coupling_mass);
-                let mut paths = vec![("scalar", solve_with(pulp::Scalar::new(), &chain, &omegas))];
-                let (mut out, mut ok) = (vec![C64::new(0.0, 0.0); 45], vec![false; 45]);
-                band.solve_chain(&chain, &omegas, &mut out, &mut ok);
-                paths.push(("dispatched", (out, ok)));
-                #[cfg(target_arch = "x86_64")]
-                if let Some(v3) = pulp::x86::V3::try_new() {
-                    paths.push(("avx2", solve_with(v3, &chain, &omegas)));
-                }
-                #[cfg(target_arch = "x86_64")]
-                if let Some(v4) = pulp::x86::V4::try_new() {
-                    paths.push(("avx512", solve_with(v4, &chain, &omegas)));
-                }
+                let paths = readouts(&band, &chain, &freqs);
                 for (path, (out, ok)) in paths {
-                    for (l, &w) in omegas.iter().enumerate() {
+                    for (l, &f) in freqs.iter().enumerate() {
+                        let w = 2.0 * std::f64::consts::PI * f;
                         let want = functional(&dense(&sys, w), p, q, w);
                         assert!(ok[l], "{path}, n = {n}: ω = {w}");
                         assert!(
@@ -710,6 +758,33 @@ mod tests {
         // Both directions of the pass, a single body, both steps.
         assert_eq!(passes, [(1, false), (1, true), (0, true), (1, false)]);
         assert!(kernels.contains(&true) && kernels.contains(&false));
+    }
+
+    /// Values and whether each was trusted.
+    type Readout = (Vec<C64>, Vec<bool>);
+
+    /// The readout of `chain` at `freqs` on every instruction set this
+    /// processor has, and as dispatched.
+    fn readouts(band: &BandSystem, chain: &Chain, freqs: &[f64]) -> Vec<(&'static str, Readout)> {
+        let mut paths = vec![("scalar", solve_with(pulp::Scalar::new(), chain, freqs))];
+        let (mut out, mut ok) = (
+            vec![C64::new(0.0, 0.0); freqs.len()],
+            vec![Trust::Cancelled; freqs.len()],
+        );
+        band.solve_chain(chain, freqs, &mut out, &mut ok);
+        paths.push((
+            "dispatched",
+            (out, ok.iter().map(|&t| t == Trust::Value).collect()),
+        ));
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = pulp::x86::V3::try_new() {
+            paths.push(("avx2", solve_with(v3, chain, freqs)));
+        }
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v4) = pulp::x86::V4::try_new() {
+            paths.push(("avx512", solve_with(v4, chain, freqs)));
+        }
+        paths
     }
 
     /// The continuants serve only a band of half-width ≤ 1 with one driven
@@ -767,8 +842,8 @@ mod tests {
     }
 
     /// The chain's `(K, M, C)` and drive scaled by `s`, and the readout of
-    /// DoF `read` at `omegas` (values, verdicts).
-    fn scaled_readout(sys: &System, s: f64, read: usize, omegas: &[f64]) -> (Vec<C64>, Vec<bool>) {
+    /// DoF `read` at `freqs` (Hz; values, verdicts).
+    fn scaled_readout(sys: &System, s: f64, read: usize, freqs: &[f64]) -> (Vec<C64>, Vec<bool>) {
         let n = sys.n_dofs();
         let mut p = sys.clone().into_parts();
         for a in [&mut p.stiffness, &mut p.mass, &mut p.damping] {
@@ -791,13 +866,13 @@ mod tests {
         let mut p = vec![0.0; n];
         p[read] = 1.0;
         let chain = band.chain(&kb, &cb, &p, &vec![0.0; n]).unwrap();
-        let mut out = vec![C64::new(0.0, 0.0); omegas.len()];
-        let mut ok = vec![false; omegas.len()];
-        for (i, w) in omegas.chunks(16).enumerate() {
+        let mut out = vec![C64::new(0.0, 0.0); freqs.len()];
+        let mut ok = vec![Trust::Cancelled; freqs.len()];
+        for (i, w) in freqs.chunks(16).enumerate() {
             let r = i * 16..i * 16 + w.len();
             band.solve_chain(&chain, w, &mut out[r.clone()], &mut ok[r]);
         }
-        (out, ok)
+        (out, ok.iter().map(|&t| t == Trust::Value).collect())
     }
 
     /// Scaling `K`, `M`, `C` and the drive by one factor leaves the solution
@@ -807,12 +882,14 @@ mod tests {
     #[test]
     fn scaled_chains_give_the_unscaled_solution() {
         let sys = chain(13);
-        let omegas: Vec<f64> = (0..24)
-            .map(|i| 2.0 * std::f64::consts::PI * 0.5 * 1.3f64.powi(i))
+        let freqs: Vec<f64> = (0..24).map(|i| 0.5 * 1.3f64.powi(i)).collect();
+        let omegas: Vec<f64> = freqs
+            .iter()
+            .map(|f| 2.0 * std::f64::consts::PI * f)
             .collect();
         let want: Vec<C64> = omegas.iter().map(|&w| dense(&sys, w)[12]).collect();
         for e in (-300..=300).step_by(10) {
-            let (out, ok) = scaled_readout(&sys, 10f64.powi(e), 12, &omegas);
+            let (out, ok) = scaled_readout(&sys, 10f64.powi(e), 12, &freqs);
             for l in 0..24 {
                 assert!(ok[l], "scale 1e{e}, ω = {} refused", omegas[l]);
                 assert!(
@@ -832,11 +909,13 @@ mod tests {
     #[test]
     fn a_long_chain_keeps_its_range() {
         let sys = chain(150);
-        let omegas: Vec<f64> = (0..40)
-            .map(|i| 2.0 * std::f64::consts::PI * 1.2f64.powi(i).min(2000.0))
+        let freqs: Vec<f64> = (0..40).map(|i| 1.2f64.powi(i).min(2000.0)).collect();
+        let omegas: Vec<f64> = freqs
+            .iter()
+            .map(|f| 2.0 * std::f64::consts::PI * f)
             .collect();
         for read in [0, 1] {
-            let (out, ok) = scaled_readout(&sys, 1.0, read, &omegas);
+            let (out, ok) = scaled_readout(&sys, 1.0, read, &freqs);
             for (l, &w) in omegas.iter().enumerate() {
                 let want = dense(&sys, w)[read];
                 assert!(ok[l], "ω = {w} refused");
@@ -857,10 +936,12 @@ mod tests {
     #[test]
     fn a_deep_roll_off_is_refused_before_it_underflows() {
         let sys = chain(60);
-        let omegas: Vec<f64> = (0..32)
-            .map(|i| 2.0 * std::f64::consts::PI * 50.0 * 1.14f64.powi(i))
+        let freqs: Vec<f64> = (0..32).map(|i| 50.0 * 1.14f64.powi(i)).collect();
+        let omegas: Vec<f64> = freqs
+            .iter()
+            .map(|f| 2.0 * std::f64::consts::PI * f)
             .collect();
-        let (out, ok) = scaled_readout(&sys, 1.0, 59, &omegas);
+        let (out, ok) = scaled_readout(&sys, 1.0, 59, &freqs);
         let (mut kept, mut refused) = (0, 0);
         for (l, &w) in omegas.iter().enumerate() {
             let want = dense(&sys, w)[59];
@@ -885,7 +966,8 @@ mod tests {
     /// and right.
     #[test]
     fn a_chain_outside_the_trusted_range_is_refused() {
-        let omegas = [3.0, 30.0, 300.0];
+        let freqs = [0.5, 5.0, 50.0];
+        let omegas = freqs.map(|f| 2.0 * std::f64::consts::PI * f);
         for (soft, trusted) in [(1e-9, false), (1e-3, true)] {
             let mut p = chain(5).into_parts();
             // Soften the link between c2 and c3 (stiffness and damping).
@@ -898,7 +980,7 @@ mod tests {
                 a[(3, 3)] -= cut;
             }
             let sys = System::new(p).unwrap();
-            let (out, ok) = scaled_readout(&sys, 1.0, 4, &omegas);
+            let (out, ok) = scaled_readout(&sys, 1.0, 4, &freqs);
             assert_eq!(ok, [trusted; 3], "coupling ×{soft}");
             if trusted {
                 for (l, &w) in omegas.iter().enumerate() {
