@@ -251,8 +251,10 @@ fn frf_of_wei_model_matches_the_direct_solve() {
         .iter()
         .map(|r| r["frequency_hz"].as_f64().unwrap())
         .collect();
-    let direct =
-        wbv::solver::direct_transmissibility(&sys, "seat", "upper_body.z", &freqs).unwrap();
+    let direct = wbv::solver::FrequencyResponse::direct(&sys)
+        .unwrap()
+        .transmissibility("seat", "upper_body.z", &freqs)
+        .unwrap();
     for (row, d) in rows.iter().zip(direct) {
         // Modal evaluation vs LU solve of (K − ω²M + iωC) X = Kb + iωCb: 1e-8.
         assert!(rel(row["magnitude"].as_f64().unwrap(), d.norm()) < 1e-8);
@@ -336,7 +338,9 @@ fn equal_maxima_are_reported_as_a_double_peak() {
     let model = wbv::mdof::Model::from_json(&r.stdout).unwrap();
     let sys = model.assemble().unwrap();
     let grid: Vec<f64> = (0..=19_000).map(|i| 1.0 + i as f64 * 0.001).collect();
-    let mags: Vec<f64> = wbv::solver::direct_transmissibility(&sys, "seat", "head.z", &grid)
+    let mags: Vec<f64> = wbv::solver::FrequencyResponse::direct(&sys)
+        .unwrap()
+        .transmissibility("seat", "head.z", &grid)
         .unwrap()
         .iter()
         .map(|t| t.norm())

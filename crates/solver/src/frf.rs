@@ -158,19 +158,9 @@ impl Plan {
             return None;
         }
         // q = L⁻ᵀ p = L⁻ᵀ z_top / s, and the input enters as L⁻¹ f.
-        let (out, inp) = if sys.mass_is_diagonal() {
-            let d = state.l_inv.diagonal();
-            (
-                DMatrix::from_fn(n, 2 * n, |i, k| v[(i, k)] * (d[i] / state.scale)),
-                DMatrix::from_fn(2 * n, n, |k, j| w[(k, n + j)] * d[j]),
-            )
-        } else {
-            let l_inv = state.l_inv.map(|x| C64::new(x, 0.0));
-            (
-                l_inv.transpose() * v.rows(0, n) / C64::new(state.scale, 0.0),
-                w.columns(n, n) * l_inv,
-            )
-        };
+        let l_inv = state.l_inv.map(|x| C64::new(x, 0.0));
+        let out = l_inv.transpose() * v.rows(0, n) / C64::new(state.scale, 0.0);
+        let inp = w.columns(n, n) * l_inv;
         Some(Plan {
             condition,
             lambdas,
@@ -646,53 +636,6 @@ pub(crate) fn is_rigid(sys: &System, influence: &DMatrix<f64>, b: usize) -> bool
         && damping_residual(sys, influence, b) <= RIGID_TOLERANCE
 }
 
-/// Transmissibility by a direct complex solve per frequency: the reference for
-/// [`FrequencyResponse::transmissibility`].
-///
-/// # Errors
-/// As [`FrequencyResponse::transmissibility`].
-pub fn direct_transmissibility(
-    sys: &System,
-    input: &str,
-    output: &str,
-    freqs_hz: &[f64],
-) -> Result<Vec<C64>> {
-    FrequencyResponse::direct(sys)?.transmissibility(input, output, freqs_hz)
-}
-
-/// Relative motion by a direct complex solve per frequency: the reference for
-/// [`FrequencyResponse::relative_transmissibility`].
-///
-/// # Errors
-/// As [`FrequencyResponse::transmissibility`].
-pub fn direct_relative_transmissibility(
-    sys: &System,
-    input: &str,
-    output: &str,
-    reference: &str,
-    freqs_hz: &[f64],
-) -> Result<Vec<C64>> {
-    FrequencyResponse::direct(sys)?.relative_transmissibility(input, output, reference, freqs_hz)
-}
-
-/// Apparent mass (kg) by a direct complex solve per frequency, from the base
-/// force `F = Kbb + iω Cbb − ω² Mbb − (Kb + iω Cb − ω² Mb)ᵀ X` divided by
-/// `−ω²`: the reference for [`FrequencyResponse::apparent_mass`].
-///
-/// # Errors
-/// As [`FrequencyResponse::apparent_mass`].
-pub fn direct_apparent_mass(sys: &System, input: &str, freqs_hz: &[f64]) -> Result<Vec<C64>> {
-    FrequencyResponse::direct(sys)?.apparent_mass(input, freqs_hz)
-}
-
-/// Driving-point impedance (N·s/m) by a direct complex solve per frequency.
-///
-/// # Errors
-/// As [`FrequencyResponse::apparent_mass`].
-pub fn direct_impedance(sys: &System, input: &str, freqs_hz: &[f64]) -> Result<Vec<C64>> {
-    FrequencyResponse::direct(sys)?.impedance(input, freqs_hz)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -749,12 +692,20 @@ mod tests {
     /// 6.6 kHz over a chain with a link whose stiffness is cut by 1e-9 and
     /// its damping by 1e-6 (the continuants refuse it below about 1 kHz,
     /// where the link's coupling is below their trusted range, and take it
-    /// above) and over a system summed over its modes.
+    /// above), over a system summed over its modes, and over a chain of four
+    /// bodies, whose rational function's bound is checked for groups of
+    /// frequencies before it is checked for each.
     #[test]
     fn values_do_not_depend_on_the_rest_of_the_grid() {
         let mut freqs: Vec<f64> = (0..400).map(|i| 0.05 * 1.03f64.powi(i)).collect();
         freqs.insert(7, 0.0);
-        for (sys, output) in [(soft_link(1e-9, 1e-6), "c0.z"), (two_ends(), "c3.z")] {
+        let cases = [
+            (soft_link(1e-9, 1e-6), "c0.z"),
+            (two_ends(), "c3.z"),
+            (chain(4), "c3.z"),
+            (chain(6), "c0.z"),
+        ];
+        for (sys, output) in cases {
             let frf = FrequencyResponse::new(&sys).unwrap();
             let whole = frf.transmissibility("seat", output, &freqs).unwrap();
             for (&f, w) in freqs.iter().zip(&whole) {
@@ -762,7 +713,7 @@ mod tests {
                 let bits = |v: C64| (v.re.to_bits(), v.im.to_bits());
                 assert_eq!(bits(alone), bits(*w), "{output}, f = {f}: {alone} vs {w}");
             }
-            if let Kernel::Chain = frf.kernel {
+            if output == "c0.z" && sys.n_dofs() > 6 {
                 let quantity = Quantity::Displacement {
                     output: sys.dof_index(output).unwrap(),
                     reference: None,

@@ -7,10 +7,12 @@
 //!   shapes of `K φ = ω² M φ`; damped modes ([`DampedMode`]) from the state
 //!   matrix, valid for non-proportional damping.
 //! - [`FrequencyResponse`]: transmissibility, relative motion, apparent mass
-//!   (kg) and impedance (N·s/m) at any frequencies, by continuants for long
-//!   chains and by a modal sum over a decomposition made once for every other
-//!   system, each with a per-frequency rounding bound and a direct-solve
-//!   fallback; [`direct_transmissibility`] and friends are the reference.
+//!   (kg) and impedance (N·s/m) at any frequencies, by continuants for chains
+//!   driven at one end (expanded into one rational function for a
+//!   displacement of up to six bodies) and by a modal sum over a
+//!   decomposition made once for every other system, each with a
+//!   per-frequency rounding bound and a direct-solve fallback;
+//!   [`FrequencyResponse::direct`] is the reference.
 //! - [`find_peak`] → [`Peak`] refined below the grid ([`peaks`] also tells a
 //!   double peak and a maximum at the band's edge); [`sweep`] /
 //!   [`sweep_percent`] for parameter sensitivity (the front-seat passenger thesis §2.3).
@@ -86,10 +88,7 @@ mod welch;
 
 pub use error::{Error, Result};
 pub use fit::*;
-pub use frf::{
-    FrequencyResponse, direct_apparent_mass, direct_impedance, direct_relative_transmissibility,
-    direct_transmissibility,
-};
+pub use frf::FrequencyResponse;
 pub use modes::{DampedMode, Modes, modes};
 pub use nalgebra::Complex;
 pub use peak::{

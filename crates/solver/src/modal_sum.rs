@@ -14,10 +14,9 @@
 //! term is then a quotient `(A(ω) + i B(ω)) / (C(ω) + i D(ω))` of real
 //! polynomials in `ω`. The loop runs over a vector of frequencies at a time
 //! with the terms innermost and the sums in registers, compiled for the
-//! processor's widest vector instructions (chosen at run time); the real
-//! divisions `1/|C + iD|²` of a group of up to four terms share one division
-//! (the product of the denominators, inverted once), which is why each
-//! frequency checks that its denominators lie in `[1/SAFE, SAFE]`.
+//! processor's widest vector instructions (chosen at run time), one real
+//! division `1/|C + iD|²` per term; each frequency checks that its
+//! denominators lie in `[1/SAFE, SAFE]`.
 //!
 //! Each frequency also gets a first-order bound on its rounding error,
 //! `ε · cond(V) · Σ_k e_k(ω) / |D_k(ω)|`, where `e_k` collects the magnitudes
@@ -27,15 +26,12 @@
 
 use crate::state::C64;
 
-/// Terms whose denominators share one division.
-const GROUP: usize = 4;
-
 /// `|s − λ|² ≤ RESONANCE · |λ|²` is treated as an undamped resonance.
 const RESONANCE: f64 = 1e-30;
 
-/// Denominators within `[1/SAFE, SAFE]` keep every product of a group (at
-/// most `SAFE^GROUP = 1e280`) and its inverse clear of overflow and
-/// underflow; a frequency with a denominator outside is not trusted.
+/// Denominators within `[1/SAFE, SAFE]` keep every term and its error
+/// clear of overflow and underflow; a frequency with a denominator outside
+/// is not trusted.
 const SAFE: f64 = 1e70;
 
 /// One term `(A(ω) + i B(ω)) / (C(ω) + i D(ω))` with
@@ -363,34 +359,19 @@ fn numerator<S: pulp::Simd, const PAIR: bool>(
 }
 
 impl<V: Copy> LaneSums<V> {
-    /// Adds the `N` terms of `group` (`N ≥ 1`, pairs when `PAIR`), their
-    /// denominators inverted with one division: with prefix products
-    /// `P_g = Π_{j < g} den_j`, `1/den_g = P_g / P_N · Π_{j > g} den_j`,
-    /// taken from the last term back.
+    /// Adds every term of `terms` (pairs when `PAIR`).
     #[inline(always)]
-    fn add_group<S: pulp::Simd<f64s = V>, const PAIR: bool, const N: usize>(
+    fn add_all<S: pulp::Simd<f64s = V>, const PAIR: bool>(
         &mut self,
         simd: S,
-        group: &[Term],
+        terms: &[Term],
         w: V,
         w2: V,
     ) {
         let one = simd.splat_f64s(1.0);
-        // (Loops, not closures: a closure would lose the target features.)
-        let mut d = [[one; 3]; N];
-        for g in 0..N {
-            d[g] = denominator::<S, PAIR>(simd, &group[g], w, w2);
-        }
-        let mut prefix = [one; N];
-        for g in 1..N {
-            prefix[g] = simd.mul_f64s(prefix[g - 1], d[g - 1][2]);
-        }
-        let mut r = simd.div_f64s(one, simd.mul_f64s(prefix[N - 1], d[N - 1][2]));
-        for g in (0..N).rev() {
-            let inv = simd.mul_f64s(r, prefix[g]);
-            r = simd.mul_f64s(r, d[g][2]);
-            let t = &group[g];
-            let [dre, dim, den] = d[g];
+        for t in terms {
+            let [dre, dim, den] = denominator::<S, PAIR>(simd, t, w, w2);
+            let inv = simd.div_f64s(one, den);
             let (nre, nim) = numerator::<S, PAIR>(simd, t, w, w2);
             let re = simd.mul_add_f64s(nre, dre, simd.mul_f64s(nim, dim));
             let im = simd.mul_add_f64s(nim, dre, simd.neg_f64s(simd.mul_f64s(nre, dim)));
@@ -404,30 +385,6 @@ impl<V: Copy> LaneSums<V> {
             self.near = simd.min_f64s(simd.mul_f64s(den, simd.splat_f64s(t.res)), self.near);
             self.lo = simd.min_f64s(den, self.lo);
             self.hi = simd.max_f64s(den, self.hi);
-        }
-    }
-
-    /// Adds every term of `terms` (pairs when `PAIR`) in groups of
-    /// [`GROUP`], then 2, then 1.
-    #[inline(always)]
-    fn add_all<S: pulp::Simd<f64s = V>, const PAIR: bool>(
-        &mut self,
-        simd: S,
-        terms: &[Term],
-        w: V,
-        w2: V,
-    ) {
-        let mut groups = terms.chunks_exact(GROUP);
-        for group in groups.by_ref() {
-            self.add_group::<S, PAIR, GROUP>(simd, group, w, w2);
-        }
-        let rest = groups.remainder();
-        let (two, one) = rest.split_at(rest.len() & !1);
-        if !two.is_empty() {
-            self.add_group::<S, PAIR, 2>(simd, two, w, w2);
-        }
-        if !one.is_empty() {
-            self.add_group::<S, PAIR, 1>(simd, one, w, w2);
         }
     }
 }
@@ -692,10 +649,10 @@ mod tests {
         (lambdas, p)
     }
 
-    /// Every group size (4, 2, 1 and their mixtures) on every instruction set
-    /// this processor has, against the term-by-term complex sum.
+    /// Pairs, single terms and their mixtures on every instruction set this
+    /// processor has, against the term-by-term complex sum.
     #[test]
-    fn grouped_divisions_on_every_instruction_set_equal_term_by_term_sum() {
+    fn mixed_terms_on_every_instruction_set_equal_term_by_term_sum() {
         let omegas: Vec<f64> = (0..150).map(|i| 0.9 * i as f64).collect();
         for (pairs, singles) in [(1, 0), (0, 1), (1, 1), (2, 1), (3, 2), (5, 2), (4, 5)] {
             let (lambdas, [p0, p1, p2]) = random_terms(pairs, singles);
@@ -706,8 +663,8 @@ mod tests {
         }
     }
 
-    /// A denominator beyond the range where a group's shared division is
-    /// safe is not trusted (the caller solves directly), not summed wrongly.
+    /// A denominator beyond the safe range is not trusted (the caller
+    /// solves directly), not summed wrongly.
     #[test]
     fn denominators_out_of_safe_range_are_not_trusted() {
         let (lambdas, [p0, p1, p2]) = random_terms(4, 0);
@@ -719,7 +676,7 @@ mod tests {
     }
 
     /// Eigenvalues without a conjugate partner (as a complex model would
-    /// have) take the single-term loop, in groups of 4, 2 and 1, on every
+    /// have) take the single-term loop, on every
     /// instruction set.
     #[test]
     fn unpaired_complex_eigenvalues_take_the_single_term_loop() {

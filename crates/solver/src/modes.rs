@@ -277,7 +277,7 @@ mod tests {
         let sys = two_dof(800.0, 30.0);
         let modes = modes(&sys).unwrap();
         // Independent: nalgebra's Schur eigenvalues of the plain state matrix.
-        let a = crate::state::state_matrix(&sys);
+        let a = crate::time::state_matrix(&sys);
         let mut ev: Vec<C64> = a
             .complex_eigenvalues()
             .iter()

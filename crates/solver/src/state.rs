@@ -82,35 +82,6 @@ pub(crate) fn congruence(l_inv: &DMatrix<f64>, x: &DMatrix<f64>) -> DMatrix<f64>
     (&y + y.transpose()) * 0.5
 }
 
-/// The plain state matrix `[[0, I], [−M⁻¹K, −M⁻¹C]]` of `x = [q; q']`.
-pub(crate) fn state_matrix(sys: &System) -> DMatrix<f64> {
-    let n = sys.n_dofs();
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    if sys.mass_is_diagonal() {
-        let m = sys.mass_diagonal();
-        for i in 0..n {
-            a[(i, n + i)] = 1.0;
-            for j in 0..n {
-                a[(n + i, j)] = -sys.stiffness()[(i, j)] / m[i];
-                a[(n + i, n + j)] = -sys.damping()[(i, j)] / m[i];
-            }
-        }
-        return a;
-    }
-    // `System::new` checked that M is symmetric positive definite.
-    let chol = Cholesky::new_unchecked(sys.mass().clone());
-    let mk = chol.solve(sys.stiffness());
-    let mc = chol.solve(sys.damping());
-    for i in 0..n {
-        a[(i, n + i)] = 1.0;
-        for j in 0..n {
-            a[(n + i, j)] = -mk[(i, j)];
-            a[(n + i, n + j)] = -mc[(i, j)];
-        }
-    }
-    a
-}
-
 /// Eigenvalues and right eigenvectors of a real square matrix (faer's general
 /// eigen solver), as nalgebra complex values.
 pub(crate) fn eigen(a: &DMatrix<f64>) -> Result<(Vec<C64>, DMatrix<C64>)> {

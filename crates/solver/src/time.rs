@@ -21,7 +21,7 @@ use nalgebra::{Cholesky, DMatrix, DVector};
 use wbv_mdof::System;
 
 use crate::error::{Error, Result, check_series, input_index, output_index};
-use crate::state::{RIGID_TOLERANCE, damping_residual, state_matrix, static_influence};
+use crate::state::{RIGID_TOLERANCE, damping_residual, static_influence};
 
 mod exact;
 mod problem;
@@ -33,6 +33,35 @@ mod tests;
 use exact::*;
 use problem::*;
 use record::*;
+
+/// The plain state matrix `[[0, I], [−M⁻¹K, −M⁻¹C]]` of `x = [q; q']`.
+pub(crate) fn state_matrix(sys: &System) -> DMatrix<f64> {
+    let n = sys.n_dofs();
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    if sys.mass_is_diagonal() {
+        let m = sys.mass_diagonal();
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+            for j in 0..n {
+                a[(n + i, j)] = -sys.stiffness()[(i, j)] / m[i];
+                a[(n + i, n + j)] = -sys.damping()[(i, j)] / m[i];
+            }
+        }
+        return a;
+    }
+    // `System::new` checked that M is symmetric positive definite.
+    let chol = Cholesky::new_unchecked(sys.mass().clone());
+    let mk = chol.solve(sys.stiffness());
+    let mc = chol.solve(sys.damping());
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        for j in 0..n {
+            a[(n + i, j)] = -mk[(i, j)];
+            a[(n + i, n + j)] = -mc[(i, j)];
+        }
+    }
+    a
+}
 
 /// The displacement and velocity series of one base.
 #[derive(Debug, Clone, PartialEq)]

@@ -3,10 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model, System};
-use wbv_solver::{
-    BaseMotion, BaseSeries, Complex, Error, FrequencyResponse, direct_transmissibility, modes,
-    simulate,
-};
+use wbv_solver::{BaseMotion, BaseSeries, Complex, Error, FrequencyResponse, modes, simulate};
 
 /// Two identical mass-spring units on one seat: a symmetric model whose two
 /// natural frequencies coincide at √(k/m)/2π.
@@ -49,7 +46,10 @@ fn repeated_natural_frequencies_give_orthonormal_modes() {
     let frf = FrequencyResponse::new(&sys).unwrap();
     let freqs: Vec<f64> = (1..200).map(|i| 0.05 * i as f64).collect();
     let modal = frf.transmissibility("seat", "left.z", &freqs).unwrap();
-    let direct = direct_transmissibility(&sys, "seat", "left.z", &freqs).unwrap();
+    let direct = FrequencyResponse::direct(&sys)
+        .unwrap()
+        .transmissibility("seat", "left.z", &freqs)
+        .unwrap();
     for (a, b) in modal.iter().zip(&direct) {
         assert!((a - b).norm() <= 1e-9 * b.norm(), "{a} vs {b}");
     }
@@ -101,7 +101,10 @@ fn very_stiff_element_keeps_the_response() {
     let frf = FrequencyResponse::new(&sys).unwrap();
     let freqs = [0.5, 2.0, 5.0, 10.0, 20.0];
     let t = frf.transmissibility("seat", "upper.z", &freqs).unwrap();
-    let d = direct_transmissibility(&sys, "seat", "upper.z", &freqs).unwrap();
+    let d = FrequencyResponse::direct(&sys)
+        .unwrap()
+        .transmissibility("seat", "upper.z", &freqs)
+        .unwrap();
     let (k, c, mass) = (8.0e4, 800.0, 80.0);
     for ((f, a), b) in freqs.iter().zip(&t).zip(&d) {
         assert!((a - b).norm() <= 1e-7 * b.norm(), "modal {a} vs direct {b}");
@@ -222,7 +225,10 @@ fn edge_cases_hold_on_long_grids() {
         .unwrap()
         .transmissibility("seat", "upper.z", &freqs)
         .unwrap();
-    let d = direct_transmissibility(&sys, "seat", "upper.z", &freqs).unwrap();
+    let d = FrequencyResponse::direct(&sys)
+        .unwrap()
+        .transmissibility("seat", "upper.z", &freqs)
+        .unwrap();
     let kl = 1.0e12;
     for ((f, a), b) in freqs.iter().zip(&t).zip(&d) {
         // The direct solve loses digits to the link (as in the test above);

@@ -5,10 +5,7 @@ mod common;
 use common::*;
 use proptest::prelude::*;
 use wbv_mdof::{Base, Body, Coefficients, Dof, Element, Model, System};
-use wbv_solver::{
-    Complex, Error, FrequencyResponse, direct_apparent_mass, direct_impedance,
-    direct_relative_transmissibility, direct_transmissibility,
-};
+use wbv_solver::{Complex, Error, FrequencyResponse};
 
 fn max_rel(a: &[Complex<f64>], b: &[Complex<f64>]) -> f64 {
     a.iter()
@@ -81,20 +78,31 @@ fn wei_model_modal_sum_equals_direct_solve() {
     let freqs = log_grid(0.1, 100.0, 500);
     for out in ["upper_body.z", "m2.z", "pelvis.z"] {
         let a = frf.transmissibility("seat", out, &freqs).unwrap();
-        let b = direct_transmissibility(&sys, "seat", out, &freqs).unwrap();
+        let b = FrequencyResponse::direct(&sys)
+            .unwrap()
+            .transmissibility("seat", out, &freqs)
+            .unwrap();
         assert!(max_rel(&a, &b) < 1e-9, "{out}: {}", max_rel(&a, &b));
     }
     let a = frf
         .relative_transmissibility("seat", "upper_body.z", "pelvis.z", &freqs)
         .unwrap();
-    let b =
-        direct_relative_transmissibility(&sys, "seat", "upper_body.z", "pelvis.z", &freqs).unwrap();
+    let b = FrequencyResponse::direct(&sys)
+        .unwrap()
+        .relative_transmissibility("seat", "upper_body.z", "pelvis.z", &freqs)
+        .unwrap();
     assert!(max_rel(&a, &b) < 1e-9);
     let a = frf.apparent_mass("seat", &freqs).unwrap();
-    let b = direct_apparent_mass(&sys, "seat", &freqs).unwrap();
+    let b = FrequencyResponse::direct(&sys)
+        .unwrap()
+        .apparent_mass("seat", &freqs)
+        .unwrap();
     assert!(max_rel(&a, &b) < 1e-9, "{}", max_rel(&a, &b));
     let a = frf.impedance("seat", &freqs).unwrap();
-    let b = direct_impedance(&sys, "seat", &freqs).unwrap();
+    let b = FrequencyResponse::direct(&sys)
+        .unwrap()
+        .impedance("seat", &freqs)
+        .unwrap();
     assert!(max_rel(&a, &b) < 1e-9);
 }
 
@@ -111,7 +119,10 @@ fn check_planner_against_direct(name: &str, sys: &System, freqs: &[f64], frf: &F
     for input in sys.base_labels() {
         for out in sys.dof_labels() {
             let a = frf.transmissibility(input, out, freqs).unwrap();
-            let b = direct_transmissibility(sys, input, out, freqs).unwrap();
+            let b = FrequencyResponse::direct(sys)
+                .unwrap()
+                .transmissibility(input, out, freqs)
+                .unwrap();
             let err = max_rel(&a, &b);
             assert!(err < 1e-9, "{name} {input}->{out}: {err:e}");
         }
@@ -120,12 +131,18 @@ fn check_planner_against_direct(name: &str, sys: &System, freqs: &[f64], frf: &F
             let a = frf
                 .relative_transmissibility(input, last, first, freqs)
                 .unwrap();
-            let b = direct_relative_transmissibility(sys, input, last, first, freqs).unwrap();
+            let b = FrequencyResponse::direct(sys)
+                .unwrap()
+                .relative_transmissibility(input, last, first, freqs)
+                .unwrap();
             let err = max_rel(&a, &b);
             assert!(err < 1e-9, "{name} {input}->{last} rel. {first}: {err:e}");
         }
         let a = frf.apparent_mass(input, freqs).unwrap();
-        let b = direct_apparent_mass(sys, input, freqs).unwrap();
+        let b = FrequencyResponse::direct(sys)
+            .unwrap()
+            .apparent_mass(input, freqs)
+            .unwrap();
         let err = max_rel(&a, &b);
         assert!(err < 1e-9, "{name} apparent mass at {input}: {err:e}");
     }
@@ -232,7 +249,10 @@ fn repeated_modes_and_unsymmetric_damping_match_direct_solve() {
     let frf = FrequencyResponse::new(&sys).unwrap();
     for out in sys.dof_labels() {
         let a = frf.transmissibility("seat", out, &freqs).unwrap();
-        let b = direct_transmissibility(&sys, "seat", out, &freqs).unwrap();
+        let b = FrequencyResponse::direct(&sys)
+            .unwrap()
+            .transmissibility("seat", out, &freqs)
+            .unwrap();
         assert!(
             max_rel(&a, &b) < 1e-9,
             "unsymmetric {out}: {:e}",
@@ -253,7 +273,10 @@ fn long_chain_equals_direct_solve_on_any_grid() {
     let small = log_grid(0.5, 40.0, 50);
     for freqs in [&small, &large, &small] {
         let a = cheaper.transmissibility(input, output, freqs).unwrap();
-        let c = direct_transmissibility(&sys, input, output, freqs).unwrap();
+        let c = FrequencyResponse::direct(&sys)
+            .unwrap()
+            .transmissibility(input, output, freqs)
+            .unwrap();
         assert!(
             max_rel(&a, &c) < 1e-9,
             "{}: {}",
@@ -261,7 +284,10 @@ fn long_chain_equals_direct_solve_on_any_grid() {
             max_rel(&a, &c)
         );
         let a = cheaper.apparent_mass(input, freqs).unwrap();
-        let c = direct_apparent_mass(&sys, input, freqs).unwrap();
+        let c = FrequencyResponse::direct(&sys)
+            .unwrap()
+            .apparent_mass(input, freqs)
+            .unwrap();
         assert!(
             max_rel(&a, &c) < 1e-9,
             "{}: {}",
@@ -495,7 +521,7 @@ proptest! {
         let dense: Vec<_> = freqs.iter().map(|&f| dense_transmissibility(&sys, f)).collect();
         for out in 0..n {
             let label = &sys.dof_labels()[out];
-            let t = direct_transmissibility(&sys, "seat", label, &freqs).unwrap();
+            let t = FrequencyResponse::direct(&sys).unwrap().transmissibility("seat", label, &freqs).unwrap();
             for ((f, t), x) in freqs.iter().zip(&t).zip(&dense) {
                 let want = x[out];
                 // Both are backward-stable eliminations: equal to rounding

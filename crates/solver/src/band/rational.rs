@@ -39,10 +39,6 @@ pub(super) const MOST_ROWS: usize = 6;
 /// The relative error accepted from the rational function at a frequency.
 const LIMIT: f64 = 1e-11;
 
-/// Coefficients of a polynomial here: degree `2 MOST_ROWS`, padded to an
-/// even count.
-const COEFFS: usize = 2 * MOST_ROWS + 2;
-
 /// Every coefficient is zero or within `[LEAST_COEFF, 1 / LEAST_COEFF]`.
 const LEAST_COEFF: f64 = 1.183_052_186_166_774_7e-271; // 2⁻⁹⁰⁰
 
@@ -50,63 +46,43 @@ const LEAST_COEFF: f64 = 1.183_052_186_166_774_7e-271; // 2⁻⁹⁰⁰
 const MOST_MAGNITUDE: f64 = 3.273_390_607_896_142e150; // 2⁵⁰⁰
 const LEAST_SQUARE: f64 = 9.332_636_185_032_189e-302; // 2⁻¹⁰⁰⁰
 
-/// A polynomial with real coefficients, ascending powers.
-#[derive(Clone, Copy, Debug)]
-struct Poly {
-    c: [f64; COEFFS],
-    len: usize,
+/// `p · q`, polynomials by ascending powers.
+fn times(p: &[f64], q: &[f64]) -> Vec<f64> {
+    if p.is_empty() || q.is_empty() {
+        return Vec::new();
+    }
+    let mut r = vec![0.0; p.len() + q.len() - 1];
+    for (i, &x) in p.iter().enumerate() {
+        for (r, &y) in r[i..].iter_mut().zip(q) {
+            *r += x * y;
+        }
+    }
+    r
 }
 
-impl Poly {
-    fn new(c: &[f64]) -> Poly {
-        let mut p = Poly {
-            c: [0.0; COEFFS],
-            len: c.len(),
-        };
-        p.c[..c.len()].copy_from_slice(c);
-        p
+/// `p + sign · q`.
+fn plus(mut p: Vec<f64>, sign: f64, q: &[f64]) -> Vec<f64> {
+    p.resize(p.len().max(q.len()), 0.0);
+    for (a, &b) in p.iter_mut().zip(q) {
+        *a += sign * b;
     }
-
-    fn times(&self, q: &Poly) -> Poly {
-        let mut r = Poly::new(&[]);
-        if self.len == 0 || q.len == 0 {
-            return r;
-        }
-        r.len = self.len + q.len - 1;
-        for (i, &x) in self.c[..self.len].iter().enumerate() {
-            for (rij, &y) in r.c[i..].iter_mut().zip(&q.c[..q.len]) {
-                *rij += x * y;
-            }
-        }
-        r
-    }
-
-    /// `self + sign · q`.
-    fn plus(mut self, sign: f64, q: &Poly) -> Poly {
-        for (a, &b) in self.c.iter_mut().zip(&q.c[..q.len]) {
-            *a += sign * b;
-        }
-        self.len = self.len.max(q.len);
-        self
-    }
+    p
 }
 
 /// `(N, D)` of the readout, or with `magnitudes` the same recurrences on
 /// the entries' magnitudes, every subtraction an addition (`(Ñ, D̃)`).
-fn readout(rows: &[Row], fk: f64, fc: f64, magnitudes: bool) -> (Poly, Poly) {
+fn readout(rows: &[Row], fk: f64, fc: f64, magnitudes: bool) -> (Vec<f64>, Vec<f64>) {
     let m = |v: f64| if magnitudes { v.abs() } else { v };
     let minus = if magnitudes { 1.0 } else { -1.0 };
-    let (mut t1, mut t2, mut s) = (Poly::new(&[1.0]), Poly::new(&[]), Poly::new(&[]));
+    let (mut t1, mut t2, mut s) = (vec![1.0], Vec::new(), Vec::new());
     for r in rows {
-        let a = Poly::new(&[m(r.dk), m(r.dc), m(r.dm)]);
-        let b = Poly::new(&[m(r.bk), m(r.bc), m(r.bm)]);
-        let w = Poly::new(&[m(r.p), m(r.q)]);
-        let t = a.times(&t1).plus(minus, &b.times(&b).times(&t2));
-        s = w.times(&t1).plus(minus, &b.times(&s));
-        t2 = t1;
-        t1 = t;
+        let a = [m(r.dk), m(r.dc), m(r.dm)];
+        let b = [m(r.bk), m(r.bc), m(r.bm)];
+        let t = plus(times(&a, &t1), minus, &times(&times(&b, &b), &t2));
+        s = plus(times(&[m(r.p), m(r.q)], &t1), minus, &times(&b, &s));
+        t2 = std::mem::replace(&mut t1, t);
     }
-    (Poly::new(&[m(fk), m(fc)]).times(&s), t1)
+    (times(&[m(fk), m(fc)], &s), t1)
 }
 
 /// The longest chain of roundings from the entries to the value of a chain
@@ -153,14 +129,13 @@ impl Rational {
         let (n, d) = readout(rows, fk, fc, false);
         let (n_abs, d_abs) = readout(rows, fk, fc, true);
         let in_range = [&n, &d, &n_abs, &d_abs].iter().all(|p| {
-            p.c.iter()
+            p.iter()
                 .all(|c| *c == 0.0 || (LEAST_COEFF..=1.0 / LEAST_COEFF).contains(&c.abs()))
         });
         if !in_range {
             return None;
         }
-        let terms = |p: &Poly, q: &Poly| p.len.max(q.len).div_ceil(2);
-        let (tn, td) = (terms(&n, &n_abs), terms(&d, &d_abs));
+        let (tn, td) = (n.len().div_ceil(2), d.len().div_ceil(2));
         let gamma = roundings(rows.len(), tn.max(td)) * f64::EPSILON / 2.0;
         let gamma = gamma / (1.0 - gamma);
         let ratio = LIMIT / (2.0 * gamma);
@@ -176,8 +151,8 @@ impl Rational {
     /// The readout of `chain` at `freqs` (Hz) into `out` and `ok`: this
     /// function's value where its bound accepts it, the continuants'
     /// elsewhere (`MASS`, `first_read`: their step and first row read).
-    /// Four vectors of frequencies in flight, then what is left one vector
-    /// at a time.
+    /// Four vectors of frequencies at a time (the last group padded with
+    /// the last frequency).
     #[inline(always)]
     pub(super) fn solve<S: pulp::Simd, const MASS: bool>(
         &self,
@@ -189,21 +164,16 @@ impl Rational {
         ok: &mut [Trust],
     ) {
         let lanes = S::F64_LANES;
-        let group = 4 * lanes;
         let mut at = 0;
         while at < freqs.len() {
-            let (count, w, (values, all)) = if at + group <= freqs.len() {
-                let mut w = [simd.splat_f64s(0.0); 4];
-                for (p, w) in w.iter_mut().enumerate() {
-                    *w = omegas(simd, &freqs[at + p * lanes..at + (p + 1) * lanes]);
-                }
-                (4, w, self.values::<S, 4>(simd, w))
-            } else {
-                let end = (at + lanes).min(freqs.len());
-                let w = omegas(simd, &freqs[at..end]);
-                let ([value], all) = self.values::<S, 1>(simd, [w]);
-                (1, [w; 4], ([value; 4], all))
-            };
+            let end = (at + 4 * lanes).min(freqs.len());
+            let count = (end - at).div_ceil(lanes);
+            let mut w = [simd.splat_f64s(0.0); 4];
+            for (p, w) in w.iter_mut().enumerate() {
+                let start = (at + p * lanes).min(end - 1);
+                *w = omegas(simd, &freqs[start..(at + (p + 1) * lanes).min(end)]);
+            }
+            let (values, all) = self.values::<S, 4>(simd, w);
             // The values of the group, then its verdicts.
             let (mut re, mut im) = ([w[0]; 4], [w[0]; 4]);
             let mut all_taken = [all; 4];
@@ -212,7 +182,6 @@ impl Rational {
                 all_taken[p] = all || simd.first_true_m64s(simd.not_m64s(taken)) >= lanes;
             }
             let (re, im): (&[f64], &[f64]) = (cast_slice(&re), cast_slice(&im));
-            let end = (at + count * lanes).min(freqs.len());
             for ((o, &re), &im) in out[at..end].iter_mut().zip(re).zip(im) {
                 *o = C64::new(re, im);
             }
@@ -221,21 +190,14 @@ impl Rational {
                 // A lane the bound refused takes the continuants' value and
                 // verdict.
                 let r = at + p * lanes..(at + (p + 1) * lanes).min(end);
-                let len = r.len();
-                let mut rest = ([C64::new(0.0, 0.0); 16], [Trust::Cancelled; 16]);
-                continuants::<S, MASS>(
-                    simd,
-                    chain,
-                    first_read,
-                    w[p],
-                    &mut rest.0[..len],
-                    &mut rest.1[..len],
-                );
+                let n = r.len();
+                let (mut v, mut t) = ([C64::new(0.0, 0.0); 16], [Trust::Cancelled; 16]);
+                continuants::<S, MASS>(simd, chain, first_read, w[p], &mut v[..n], &mut t[..n]);
                 let mut taken = [Trust::Cancelled; 16];
-                verdicts(simd, values[p].1, &mut taken[..len]);
+                verdicts(simd, values[p].1, &mut taken[..n]);
                 for (l, i) in r.enumerate() {
                     if taken[l] != Trust::Value {
-                        (out[i], ok[i]) = (rest.0[l], rest.1[l]);
+                        (out[i], ok[i]) = (v[l], t[l]);
                     }
                 }
             }
@@ -295,7 +257,7 @@ impl Rational {
             w_max.mul_add(o, e) * (1.0 + 1e-9)
         };
         let top = (splat(ceiling(&self.num_abs)), splat(ceiling(&self.den_abs)));
-        let group = self.taken(simd, top, n2_min, d2_min);
+        let group = self.taken(simd, top, (n2_min, d2_min));
         if simd.first_true_m64s(simd.not_m64s(group)) >= S::F64_LANES {
             return (values, true);
         }
@@ -306,7 +268,7 @@ impl Rational {
                 simd.mul_add_f64s(w[p], no, ne),
                 simd.mul_add_f64s(w[p], d_o, de),
             );
-            values[p].1 = self.taken(simd, abs, squares[p].0, squares[p].1);
+            values[p].1 = self.taken(simd, abs, squares[p]);
         }
         (values, false)
     }
@@ -317,10 +279,10 @@ impl Rational {
     fn taken<S: pulp::Simd>(
         &self,
         simd: S,
-        (n_abs, d_abs): (S::f64s, S::f64s),
-        n2: S::f64s,
-        d2: S::f64s,
+        abs: (S::f64s, S::f64s),
+        squares: (S::f64s, S::f64s),
     ) -> S::m64s {
+        let ((n_abs, d_abs), (n2, d2)) = (abs, squares);
         let splat = |v: f64| simd.splat_f64s(v);
         let le = |a, b| simd.less_than_or_equal_f64s(a, b);
         let r2 = splat(self.most_ratio2);
@@ -336,12 +298,13 @@ impl Rational {
 
 /// The Horner coefficients of `p` in `terms` steps (see [`Rational::num`];
 /// without `signs`, as they are).
-fn split(p: &Poly, terms: usize, signs: bool) -> Vec<[f64; 2]> {
+fn split(p: &[f64], terms: usize, signs: bool) -> Vec<[f64; 2]> {
+    let c = |k: usize| p.get(k).copied().unwrap_or(0.0);
     (0..terms)
         .rev()
         .map(|j| {
             let sign = if signs && j % 2 == 1 { -1.0 } else { 1.0 };
-            [sign * p.c[2 * j], sign * p.c[2 * j + 1]]
+            [sign * c(2 * j), sign * c(2 * j + 1)]
         })
         .collect()
 }
