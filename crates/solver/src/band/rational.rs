@@ -46,12 +46,14 @@ const LEAST_COEFF: f64 = 1.183_052_186_166_774_7e-271; // 2⁻⁹⁰⁰
 const MOST_MAGNITUDE: f64 = 3.273_390_607_896_142e150; // 2⁵⁰⁰
 const LEAST_SQUARE: f64 = 9.332_636_185_032_189e-302; // 2⁻¹⁰⁰⁰
 
-/// `p · q`, polynomials by ascending powers.
-fn times(p: &[f64], q: &[f64]) -> Vec<f64> {
-    if p.is_empty() || q.is_empty() {
-        return Vec::new();
-    }
-    let mut r = vec![0.0; p.len() + q.len() - 1];
+/// Coefficients of a polynomial here (degree at most `2 MOST_ROWS`), by
+/// ascending powers.
+const COEFFS: usize = 2 * MOST_ROWS + 2;
+type Poly = [f64; COEFFS];
+
+/// `p · q` for a short `p` (the readout's degrees fit in [`COEFFS`]).
+fn times(p: &[f64], q: &Poly) -> Poly {
+    let mut r = [0.0; COEFFS];
     for (i, &x) in p.iter().enumerate() {
         for (r, &y) in r[i..].iter_mut().zip(q) {
             *r += x * y;
@@ -60,26 +62,20 @@ fn times(p: &[f64], q: &[f64]) -> Vec<f64> {
     r
 }
 
-/// `p + sign · q`.
-fn plus(mut p: Vec<f64>, sign: f64, q: &[f64]) -> Vec<f64> {
-    p.resize(p.len().max(q.len()), 0.0);
-    for (a, &b) in p.iter_mut().zip(q) {
-        *a += sign * b;
-    }
-    p
-}
-
 /// `(N, D)` of the readout, or with `magnitudes` the same recurrences on
 /// the entries' magnitudes, every subtraction an addition (`(Ñ, D̃)`).
-fn readout(rows: &[Row], fk: f64, fc: f64, magnitudes: bool) -> (Vec<f64>, Vec<f64>) {
+fn readout(rows: &[Row], fk: f64, fc: f64, magnitudes: bool) -> (Poly, Poly) {
     let m = |v: f64| if magnitudes { v.abs() } else { v };
     let minus = if magnitudes { 1.0 } else { -1.0 };
-    let (mut t1, mut t2, mut s) = (vec![1.0], Vec::new(), Vec::new());
+    let plus = |p: Poly, q: Poly| -> Poly { std::array::from_fn(|k| p[k] + minus * q[k]) };
+    let unit = std::array::from_fn(|k| f64::from(u8::from(k == 0)));
+    let (mut t1, mut t2, mut s) = (unit, [0.0; COEFFS], [0.0; COEFFS]);
     for r in rows {
         let a = [m(r.dk), m(r.dc), m(r.dm)];
         let b = [m(r.bk), m(r.bc), m(r.bm)];
-        let t = plus(times(&a, &t1), minus, &times(&times(&b, &b), &t2));
-        s = plus(times(&[m(r.p), m(r.q)], &t1), minus, &times(&b, &s));
+        let b2 = times(&b, &times(&b, &unit));
+        let t = plus(times(&a, &t1), times(&b2[..5], &t2));
+        s = plus(times(&[m(r.p), m(r.q)], &t1), times(&b, &s));
         t2 = std::mem::replace(&mut t1, t);
     }
     (times(&[m(fk), m(fc)], &s), t1)
@@ -135,7 +131,13 @@ impl Rational {
         if !in_range {
             return None;
         }
-        let (tn, td) = (n.len().div_ceil(2), d.len().div_ceil(2));
+        let terms = |p: &Poly| {
+            p.iter()
+                .rposition(|&c| c != 0.0)
+                .map_or(0, |k| k + 1)
+                .div_ceil(2)
+        };
+        let (tn, td) = (terms(&n_abs), terms(&d_abs));
         let gamma = roundings(rows.len(), tn.max(td)) * f64::EPSILON / 2.0;
         let gamma = gamma / (1.0 - gamma);
         let ratio = LIMIT / (2.0 * gamma);
@@ -151,8 +153,8 @@ impl Rational {
     /// The readout of `chain` at `freqs` (Hz) into `out` and `ok`: this
     /// function's value where its bound accepts it, the continuants'
     /// elsewhere (`MASS`, `first_read`: their step and first row read).
-    /// Four vectors of frequencies at a time (the last group padded with
-    /// the last frequency).
+    /// Four vectors of frequencies in flight, then what is left one vector
+    /// at a time (the last padded with its last frequency).
     #[inline(always)]
     pub(super) fn solve<S: pulp::Simd, const MASS: bool>(
         &self,
@@ -166,14 +168,18 @@ impl Rational {
         let lanes = S::F64_LANES;
         let mut at = 0;
         while at < freqs.len() {
-            let end = (at + 4 * lanes).min(freqs.len());
-            let count = (end - at).div_ceil(lanes);
-            let mut w = [simd.splat_f64s(0.0); 4];
-            for (p, w) in w.iter_mut().enumerate() {
-                let start = (at + p * lanes).min(end - 1);
-                *w = omegas(simd, &freqs[start..(at + (p + 1) * lanes).min(end)]);
-            }
-            let (values, all) = self.values::<S, 4>(simd, w);
+            let (count, w, (values, all)) = if at + 4 * lanes <= freqs.len() {
+                let mut w = [simd.splat_f64s(0.0); 4];
+                for (p, w) in w.iter_mut().enumerate() {
+                    *w = omegas(simd, &freqs[at + p * lanes..at + (p + 1) * lanes]);
+                }
+                (4, w, self.values::<S, 4>(simd, w))
+            } else {
+                let w = omegas(simd, &freqs[at..(at + lanes).min(freqs.len())]);
+                let ([value], all) = self.values::<S, 1>(simd, [w]);
+                (1, [w; 4], ([value; 4], all))
+            };
+            let end = (at + count * lanes).min(freqs.len());
             // The values of the group, then its verdicts.
             let (mut re, mut im) = ([w[0]; 4], [w[0]; 4]);
             let mut all_taken = [all; 4];
