@@ -606,7 +606,7 @@ fn scale<S: pulp::Simd>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::test_models::{chain, dense};
     use nalgebra::DVector;
@@ -682,9 +682,8 @@ mod tests {
             .sum()
     }
 
-    /// The readout at `freqs` (Hz) on instruction set `simd`: values, and
-    /// whether each was trusted.
-    fn solve_with<S: pulp::Simd>(simd: S, chain: &Chain, freqs: &[f64]) -> (Vec<C64>, Vec<bool>) {
+    /// Values and verdicts at `freqs` (Hz) on the instruction set `simd`.
+    pub(crate) fn solve_with<S: pulp::Simd>(simd: S, chain: &Chain, freqs: &[f64]) -> Readout {
         let mut out = vec![C64::new(0.0, 0.0); freqs.len()];
         let mut ok = vec![Trust::Cancelled; freqs.len()];
         let op = ChainSolve {
@@ -760,8 +759,8 @@ mod tests {
         assert!(kernels.contains(&true) && kernels.contains(&false));
     }
 
-    /// Values and whether each was trusted.
-    type Readout = (Vec<C64>, Vec<bool>);
+    /// Values, and whether each was trusted.
+    pub(crate) type Readout = (Vec<C64>, Vec<bool>);
 
     /// The readout of `chain` at `freqs` on every instruction set this
     /// processor has, and as dispatched.

@@ -342,7 +342,7 @@ fn horner<S: pulp::Simd, const P: usize>(
 mod tests {
     use super::*;
     use crate::band::BandSystem;
-    use crate::band::continuant::ChainSolve;
+    use crate::band::continuant::tests::solve_with;
     use crate::test_models::{chain, dense};
     use std::f64::consts::PI;
     use wbv_mdof::{Model, System};
@@ -500,54 +500,19 @@ mod tests {
             (chain(5), 0, None),
         ] {
             let chain = expanded(&sys, read, reference);
-            let mut paths = Vec::new();
-            let run = |simd| {
-                let mut out = vec![C64::new(0.0, 0.0); freqs.len()];
-                let mut ok = vec![Trust::Cancelled; freqs.len()];
-                let op = ChainSolve {
-                    chain: &chain,
-                    freqs: &freqs,
-                    out: &mut out,
-                    ok: &mut ok,
-                };
-                pulp::WithSimd::with_simd(op, simd);
-                (out, ok)
-            };
-            paths.push(("scalar", run(pulp::Scalar::new())));
+            let mut paths = vec![("scalar", solve_with(pulp::Scalar::new(), &chain, &freqs))];
             #[cfg(target_arch = "x86_64")]
             if let Some(v3) = pulp::x86::V3::try_new() {
-                let mut out = vec![C64::new(0.0, 0.0); freqs.len()];
-                let mut ok = vec![Trust::Cancelled; freqs.len()];
-                pulp::WithSimd::with_simd(
-                    ChainSolve {
-                        chain: &chain,
-                        freqs: &freqs,
-                        out: &mut out,
-                        ok: &mut ok,
-                    },
-                    v3,
-                );
-                paths.push(("avx2", (out, ok)));
+                paths.push(("avx2", solve_with(v3, &chain, &freqs)));
             }
             #[cfg(target_arch = "x86_64")]
             if let Some(v4) = pulp::x86::V4::try_new() {
-                let mut out = vec![C64::new(0.0, 0.0); freqs.len()];
-                let mut ok = vec![Trust::Cancelled; freqs.len()];
-                pulp::WithSimd::with_simd(
-                    ChainSolve {
-                        chain: &chain,
-                        freqs: &freqs,
-                        out: &mut out,
-                        ok: &mut ok,
-                    },
-                    v4,
-                );
-                paths.push(("avx512", (out, ok)));
+                paths.push(("avx512", solve_with(v4, &chain, &freqs)));
             }
             for (path, (out, ok)) in paths {
                 for (l, &f) in freqs.iter().enumerate() {
                     let w = want(&sys, read, reference, f);
-                    assert_eq!(ok[l], Trust::Value, "{path}, {f} Hz");
+                    assert!(ok[l], "{path}, {f} Hz");
                     assert!(
                         (out[l] - w).norm() <= 1e-11 * w.norm(),
                         "{path}, {f} Hz: {} vs {w}",
