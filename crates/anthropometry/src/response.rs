@@ -132,19 +132,16 @@ impl DirectResponse {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wbv_mdof::{Base, Body, Coefficients, Dof, Element};
 
+    /// A mass `m` (kg) on the seat through `k` (N/m) and `c` (N·s/m), in the
+    /// model file format.
     fn sdof(m: f64, k: f64, c: f64) -> Model {
-        let mut model = Model::new("sdof");
-        model.bodies.push(Body::new("head", m, &[Dof::Z]));
-        model.bases.push(Base::new("seat"));
-        model.elements.push(Element::spring_damper(
-            "k",
-            "head",
-            "seat",
-            Coefficients { k, c },
-        ));
-        model
+        let json = format!(
+            r#"{{"name": "sdof", "bodies": [{{"name": "head", "mass": {m:e}, "dofs": ["z"]}}],
+                "bases": [{{"name": "seat"}}],
+                "elements": [{{"name": "k", "between": ["head", "seat"], "k": {k:e}, "c": {c:e}}}]}}"#
+        );
+        Model::from_json(&json).unwrap()
     }
 
     #[test]
