@@ -77,10 +77,9 @@ fn zero_damping_at_resonance_is_an_error_not_nan() {
     assert!(t.im.abs() < 1e-9 * expected.abs());
 }
 
-#[test]
-fn very_stiff_element_keeps_the_response() {
-    // A 1e12 N/m link makes two masses nearly one rigid body: the response
-    // tends to that of a single 80 kg mass on the 8e4 N/m spring.
+/// Two 40 kg masses joined by a 1e12 N/m link, on the seat through
+/// 8e4 N/m and 800 N·s/m: nearly one rigid 80 kg body.
+fn stiff_pair() -> System {
     let mut m = Model::new("stiff");
     m.bases.push(Base::new("seat"));
     m.bodies.push(Body::new("lower", 40.0, &[Dof::Z]));
@@ -97,7 +96,14 @@ fn very_stiff_element_keeps_the_response() {
         "lower",
         Coefficients { k: 1.0e12, c: 0.0 },
     ));
-    let sys = m.assemble().unwrap();
+    m.assemble().unwrap()
+}
+
+#[test]
+fn very_stiff_element_keeps_the_response() {
+    // A 1e12 N/m link makes two masses nearly one rigid body: the response
+    // tends to that of a single 80 kg mass on the 8e4 N/m spring.
+    let sys = stiff_pair();
     let frf = FrequencyResponse::new(&sys).unwrap();
     let freqs = [0.5, 2.0, 5.0, 10.0, 20.0];
     let t = frf.transmissibility("seat", "upper.z", &freqs).unwrap();
@@ -203,23 +209,7 @@ fn edge_cases_hold_on_long_grids() {
         assert!(t.im.abs() <= 1e-9 * t.re.abs());
     }
 
-    let mut model = Model::new("stiff");
-    model.bases.push(Base::new("seat"));
-    model.bodies.push(Body::new("lower", 40.0, &[Dof::Z]));
-    model.bodies.push(Body::new("upper", 40.0, &[Dof::Z]));
-    model.elements.push(Element::spring_damper(
-        "spring",
-        "lower",
-        "seat",
-        Coefficients { k: 8.0e4, c: 800.0 },
-    ));
-    model.elements.push(Element::spring_damper(
-        "link",
-        "upper",
-        "lower",
-        Coefficients { k: 1.0e12, c: 0.0 },
-    ));
-    let sys = model.assemble().unwrap();
+    let sys = stiff_pair();
     let freqs = log_grid(0.5, 500.0, 2000);
     let t = FrequencyResponse::new(&sys)
         .unwrap()
